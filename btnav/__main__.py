@@ -1,0 +1,3 @@
+from btnav.cli import main
+
+raise SystemExit(main())
