@@ -30,7 +30,8 @@ class MissionError(BtnavError, ValueError):
         """``PATH:LINE:COL: error: FIELD: message``, leaving out the parts that are unknown."""
         where = ":".join(str(p) for p in (self.file, self.line, self.column) if p is not None)
         what = f"{self.field}: {self.message}" if self.field else self.message
-        return f"{where}: error: {what}" if where else f"error: {what}"
+        line = f"{where}: error: {what}" if where else f"error: {what}"
+        return line.replace("\r", "\\r").replace("\n", "\\n")  # always one line
 
 
 class DriverError(BtnavError, IOError):

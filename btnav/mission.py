@@ -6,29 +6,35 @@ their fields' metadata and ``btnav schema`` generates the JSON Schema from the s
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Literal
+import hashlib
+from collections import deque
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
 
-from btnav.planning.grid import Cell, Grid
+import numpy as np
+import yaml
 
+from btnav.errors import MissionError
+from btnav.planning.grid import CLOCKWISE, Cell, Grid, GridSyntaxError, parse_rows
+from btnav.yamlspec import Document, build, did_you_mean, join, json_schema, read_text, spec
 
-def spec(default: object = None, *, doc: str, required: bool = False, **constraints: object) -> object:
-    """A dataclass field with its documentation and constraints (minimum, exclusive_minimum, ...)."""
-    meta = {"doc": doc, "required": required, **constraints}
-    if required:
-        return field(metadata=meta)
-    if isinstance(default, (list, dict, tuple)) and not isinstance(default, tuple):
-        return field(default_factory=lambda: default, metadata=meta)
-    return field(default=default, metadata=meta)
+FORMAT_VERSION = 1
+MAX_GRID_CELLS = 4_000_000
+Facing = Literal["forward", "right", "backward", "left"]
 
 
 @dataclass(frozen=True)
 class Bearings:
     """Compass bearings measured on site for the map's four directions (need not be 90° apart)."""
 
-    forward: float = spec(doc="bearing when facing map-forward (row - 1)", required=True, minimum=0, exclusive_maximum=360)
+    forward: float = spec(
+        doc="bearing when facing map-forward (row - 1)", required=True, minimum=0, exclusive_maximum=360
+    )
     right: float = spec(doc="bearing when facing map-right (col + 1)", required=True, minimum=0, exclusive_maximum=360)
-    backward: float = spec(doc="bearing when facing map-backward (row + 1)", required=True, minimum=0, exclusive_maximum=360)
+    backward: float = spec(
+        doc="bearing when facing map-backward (row + 1)", required=True, minimum=0, exclusive_maximum=360
+    )
     left: float = spec(doc="bearing when facing map-left (col - 1)", required=True, minimum=0, exclusive_maximum=360)
 
     def of(self, direction: str) -> float:
@@ -51,15 +57,25 @@ class PlannerConfig:
 class BehaviourConfig:
     """The tunables of the behaviour tree (defaults from the paper)."""
 
-    heading_tolerance_deg: float = spec(2.0, doc="aligned when the compass is within this of the bearing", exclusive_minimum=0, maximum=45)
-    obstacle_range_cm: float = spec(100.0, doc="ultrasonic readings at or beyond this are not trusted (clear)", exclusive_minimum=0)
-    obstacle_wait_s: float = spec(5.0, doc="wait this long for a moving obstacle before trying right / left / back", minimum=0)
-    stop_margin_cm: float = spec(15.0, doc="blocked = reading < distance still to drive in this cell + margin", minimum=0)
+    heading_tolerance_deg: float = spec(
+        2.0, doc="aligned when the compass is within this of the bearing", exclusive_minimum=0, maximum=45
+    )
+    obstacle_range_cm: float = spec(
+        100.0, doc="ultrasonic readings at or beyond this are not trusted (clear)", exclusive_minimum=0
+    )
+    obstacle_wait_s: float = spec(
+        5.0, doc="wait this long for a moving obstacle before trying right / left / back", minimum=0
+    )
+    stop_margin_cm: float = spec(
+        15.0, doc="blocked = reading < distance still to drive in this cell + margin", minimum=0
+    )
     forward_pwm: float = spec(0.6, doc="PWM duty cycle when driving forward", exclusive_minimum=0, maximum=1)
     turn_pwm: float = spec(0.3, doc="PWM duty cycle when turning in place", exclusive_minimum=0, maximum=1)
     compass_timeout_s: float = spec(2.0, doc="heading unreadable this long: the step fails", minimum=0)
     blocked_ttl_s: float = spec(60.0, doc="a cell seen blocked at run time is avoided this long", minimum=0)
-    mission_timeout_s: float = spec(1800.0, doc="the mission fails when it has not finished by then", exclusive_minimum=0)
+    mission_timeout_s: float = spec(
+        1800.0, doc="the mission fails when it has not finished by then", exclusive_minimum=0
+    )
 
 
 @dataclass(frozen=True)
@@ -77,10 +93,14 @@ class CompassWiring:
 
     chip: Literal["auto", "hmc5883l", "qmc5883l"] = spec("auto", doc="compass chip; auto probes 0x1E then 0x0D")
     bus: int = spec(1, doc="I2C bus number (/dev/i2c-N)", minimum=0)
-    address: int | None = spec(None, doc="7-bit I2C address (default 0x1E for HMC5883L, 0x0D for QMC5883L)", minimum=0, maximum=127)
+    address: int | None = spec(
+        None, doc="7-bit I2C address (default 0x1E for HMC5883L, 0x0D for QMC5883L)", minimum=0, maximum=127
+    )
     declination_deg: float = spec(0.0, doc="magnetic declination added to the heading", minimum=-180, maximum=180)
     offsets: tuple[float, float] = spec((0.0, 0.0), doc="hard-iron offsets (x, y), from btnav calibrate compass")
-    scales: tuple[float, float] = spec((1.0, 1.0), doc="soft-iron scales (x, y), from btnav calibrate compass", exclusive_minimum=0)
+    scales: tuple[float, float] = spec(
+        (1.0, 1.0), doc="soft-iron scales (x, y), from btnav calibrate compass", exclusive_minimum=0
+    )
 
 
 @dataclass(frozen=True)
@@ -90,7 +110,9 @@ class RangefinderWiring:
     trigger: int = spec(23, doc="BCM pin of TRIG", minimum=0, maximum=53)
     echo: int = spec(24, doc="BCM pin of ECHO (through a 5 V -> 3.3 V divider)", minimum=0, maximum=53)
     max_distance_m: float = spec(4.0, doc="longest distance reported", exclusive_minimum=0, maximum=4)
-    queue_len: int = spec(3, doc="readings in the median filter (gpiozero's default 9 is too slow)", minimum=1, maximum=30)
+    queue_len: int = spec(
+        3, doc="readings in the median filter (gpiozero's default 9 is too slow)", minimum=1, maximum=30
+    )
 
 
 @dataclass(frozen=True)
@@ -109,7 +131,9 @@ class MotorWiring:
 
     left: tuple[int, int] = spec((5, 6), doc="left motor [forward pin, backward pin]", minimum=0, maximum=53)
     right: tuple[int, int] = spec((13, 19), doc="right motor [forward pin, backward pin]", minimum=0, maximum=53)
-    enable: tuple[int, int] | None = spec(None, doc="[left, right] enable pins, when the bridge has them", minimum=0, maximum=53)
+    enable: tuple[int, int] | None = spec(
+        None, doc="[left, right] enable pins, when the bridge has them", minimum=0, maximum=53
+    )
 
 
 @dataclass(frozen=True)
@@ -122,6 +146,13 @@ class DriversConfig:
     motors: MotorWiring = spec(MotorWiring(), doc="the motors")
 
 
+@dataclass(frozen=True)
+class MapConfig:
+    """The grid map: one cell is 2 x 2 ft in the paper."""
+
+    cell_size_cm: float = spec(60.96, doc="side of one grid cell", exclusive_minimum=0)
+
+
 @dataclass(frozen=True, eq=False)
 class Mission:
     """A validated mission: the map, the key points, the start and everything needed to drive it."""
@@ -131,7 +162,7 @@ class Mission:
     cell_size_cm: float
     keypoints: dict[str, Cell]
     start: str
-    start_facing: str
+    start_facing: Facing
     bearings: Bearings
     planner: PlannerConfig = PlannerConfig()
     behaviour: BehaviourConfig = BehaviourConfig()
@@ -149,3 +180,298 @@ class Mission:
         """Encoder ticks in one cell: cell size / circumference x counts per revolution (x2 on both edges)."""
         per_rev = self.robot.encoder_counts_per_rev * (2 if self.robot.edges == "both" else 1)
         return self.cell_size_cm / self.robot.wheel_circumference_cm * per_rev
+
+
+# --- loading --------------------------------------------------------------------------------------
+
+_TOP_FIELDS = [
+    "version",
+    "name",
+    "map",
+    "keypoints",
+    "start",
+    "start_facing",
+    "bearings",
+    "planner",
+    "behaviour",
+    "robot",
+    "drivers",
+]
+_REQUIRED = {
+    "map": "the grid map",
+    "keypoints": "the cells to visit",
+    "start": "the key point to start from",
+    "bearings": "the compass bearing of each map direction",
+}
+
+
+def load_mission(path: str | Path) -> Mission:
+    """Read and validate a mission file; every problem is a :class:`MissionError` with file:line."""
+    doc = Document(path, "mission")
+    entries = doc.mapping(doc.root, "")
+    doc.unknown_keys(entries, _TOP_FIELDS, "")
+    for name, what in _REQUIRED.items():
+        if name not in entries:
+            raise doc.error(f"missing required field {name!r} ({what})", node=doc.root, field=name)
+
+    def node(name: str) -> yaml.Node | None:
+        return entries[name][1] if name in entries else None
+
+    if (version := node("version")) is not None and doc.scalar(version, "version") != FORMAT_VERSION:
+        raise doc.error(
+            f"unsupported format version; this btnav reads version {FORMAT_VERSION}", node=version, field="version"
+        )
+    name = Path(path).stem
+    if (name_node := node("name")) is not None:
+        name = doc.scalar(name_node, "name")
+        if not isinstance(name, str) or not name.strip():
+            raise doc.error("expected a non-empty text", node=name_node, field="name")
+    grid, cell_size_cm, map_digest = _load_map(doc, entries["map"][1])
+    keypoints, keypoint_nodes = _load_keypoints(doc, entries["keypoints"][1], grid)
+    start_node = entries["start"][1]
+    start = doc.scalar(start_node, "start")
+    if start not in keypoints:
+        raise doc.error(
+            f"{start!r} is not a key point{did_you_mean(str(start), list(keypoints))}; "
+            f"use one of {', '.join(keypoints)}",
+            node=start_node,
+            field="start",
+        )
+    start_facing = "forward"
+    if (facing_node := node("start_facing")) is not None:
+        start_facing = doc.scalar(facing_node, "start_facing")
+        if start_facing not in CLOCKWISE:
+            raise doc.error(
+                f"{start_facing!r} is not one of {', '.join(CLOCKWISE)}"
+                f"{did_you_mean(str(start_facing), list(CLOCKWISE))}",
+                node=facing_node,
+                field="start_facing",
+            )
+    bearings = build(doc, Bearings, entries["bearings"][1], "bearings")
+    _check_bearing_order(doc, bearings, entries["bearings"][1])
+    _check_reachable(doc, grid, keypoints, keypoint_nodes, start)
+    sections = {name: build(doc, cls, n, name) for name, cls in _SECTIONS.items() if (n := node(name)) is not None}
+    digest = hashlib.sha256(doc.text.encode() + map_digest).hexdigest()
+    return Mission(
+        name=name,
+        grid=grid,
+        cell_size_cm=cell_size_cm,
+        keypoints=keypoints,
+        start=start,
+        start_facing=start_facing,
+        bearings=bearings,
+        path=str(path),
+        digest=digest,
+        **sections,
+    )
+
+
+_SECTIONS: dict[str, type] = {
+    "planner": PlannerConfig,
+    "behaviour": BehaviourConfig,
+    "robot": RobotConfig,
+    "drivers": DriversConfig,
+}
+
+
+def load_grid(doc: Document, node: yaml.Node, path: str) -> tuple[Grid, bytes]:
+    """A grid from ``grid: |`` (block text), ``grid: [rows]`` or ``file: PATH`` given under ``node``.
+
+    Shared by missions and scenarios; returns the grid and the bytes it was read from.
+    """
+    entries = doc.mapping(node, path)
+    if ("grid" in entries) == ("file" in entries):
+        raise doc.error("give exactly one of 'grid' (the rows) or 'file' (a map file)", node=node, field=path)
+    if "file" in entries:
+        file_node = entries["file"][1]
+        rel = doc.scalar(file_node, join(path, "file"))
+        if not isinstance(rel, str):
+            raise doc.error("expected the path of a map file", node=file_node, field=join(path, "file"))
+        map_path = Path(doc.file).parent / rel
+        try:
+            text = read_text(map_path, str(map_path), "map text file")
+        except MissionError as exc:
+            raise doc.error(f"map file {rel!r}: {exc.message}", node=file_node, field=join(path, "file")) from None
+        rows = text.splitlines()
+        return _parse(
+            rows,
+            lambda r, c: MissionError(
+                "", file=str(map_path), line=r + 1, column=None if c is None else c + 1, field=join(path, "file")
+            ),
+            doc,
+            file_node,
+            join(path, "file"),
+        ), text.encode()
+    grid_node = entries["grid"][1]
+    gpath = join(path, "grid")
+    if isinstance(grid_node, yaml.SequenceNode):
+        items = doc.sequence(grid_node, gpath)
+        rows = []
+        for i, item in enumerate(items):
+            row = doc.scalar(item, join(gpath, i))
+            if isinstance(row, int) and not isinstance(row, bool):
+                row = item.value  # a row like 0010 written unquoted
+            if not isinstance(row, str):
+                raise doc.error("each grid row is a text of '.' and '#'", node=item, field=join(gpath, i))
+            rows.append(row)
+
+        def where(r: int | None, c: int | None) -> MissionError:
+            n = items[r] if r is not None and r < len(items) else grid_node
+            return doc.error("", node=n, field=gpath)
+    else:
+        text = doc.scalar(grid_node, gpath)
+        if not isinstance(text, str):
+            raise doc.error(
+                "expected the grid rows as a block of text (grid: |) or a list of rows", node=grid_node, field=gpath
+            )
+        rows = text.splitlines()
+        # A block scalar ('|') starts its text on the line after the indicator; others on the same line.
+        first = grid_node.start_mark.line + (1 if grid_node.style in ("|", ">") else 0)
+
+        def where(r: int | None, c: int | None) -> MissionError:
+            if r is None:
+                return doc.error("", node=grid_node, field=gpath)
+            return MissionError("", file=doc.file, line=first + r + 1, field=gpath)
+
+    return _parse(rows, where, doc, grid_node, gpath), "\n".join(rows).encode()
+
+
+def _parse(rows: list[str], where: Any, doc: Document, node: yaml.Node, path: str) -> Grid:
+    """Parse rows, turning a GridSyntaxError into a MissionError on the right line of the right file."""
+    lead = next((i for i, r in enumerate(rows) if r.strip()), 0)
+    try:
+        return Grid(parse_rows(rows, max_cells=MAX_GRID_CELLS))
+    except GridSyntaxError as exc:
+        located = where(None if exc.row is None else exc.row + lead, exc.col)
+        located.message = str(exc)
+        located.args = (str(exc),)
+        raise located from None
+
+
+def _load_map(doc: Document, node: yaml.Node) -> tuple[Grid, float, bytes]:
+    entries = doc.mapping(node, "map")
+    doc.unknown_keys(entries, ["cell_size_cm", "grid", "file"], "map")
+    grid, raw = load_grid(doc, node, "map")
+    sized = {k: v for k, v in entries.items() if k == "cell_size_cm"}
+    cell_size_cm = MapConfig.cell_size_cm
+    if sized:
+        mapping = yaml.MappingNode("tag:yaml.org,2002:map", [sized["cell_size_cm"]], node.start_mark, node.end_mark)
+        cell_size_cm = build(doc, MapConfig, mapping, "map").cell_size_cm
+    return grid, cell_size_cm, raw
+
+
+def _load_keypoints(doc: Document, node: yaml.Node, grid: Grid) -> tuple[dict[str, Cell], dict[str, yaml.Node]]:
+    entries = doc.mapping(node, "keypoints")
+    if not entries:
+        raise doc.error("no key points; name at least the start, e.g. home: [0, 0]", node=node, field="keypoints")
+    keypoints: dict[str, Cell] = {}
+    nodes: dict[str, yaml.Node] = {}
+    by_cell: dict[Cell, str] = {}
+    for name, (_, value) in entries.items():
+        path = join("keypoints", name)
+        items = value.value if isinstance(value, yaml.SequenceNode) else None
+        coords = [doc.scalar(n, path) for n in items] if items is not None and len(items) == 2 else None
+        if coords is None or any(isinstance(c, bool) or not isinstance(c, int) for c in coords):
+            raise doc.error("expected [row, col], two whole numbers", node=value, field=path)
+        cell = (coords[0], coords[1])
+        if not grid.in_bounds(cell):
+            raise doc.error(
+                f"{list(cell)} is outside the {grid.rows} x {grid.cols} grid "
+                f"(rows 0..{grid.rows - 1}, cols 0..{grid.cols - 1})",
+                node=value,
+                field=path,
+            )
+        if not grid.is_free(cell):
+            raise doc.error(f"{list(cell)} is a blocked cell; key points must be on free cells", node=value, field=path)
+        if cell in by_cell:
+            raise doc.error(f"{list(cell)} is the same cell as key point {by_cell[cell]!r}", node=value, field=path)
+        by_cell[cell] = name
+        keypoints[name] = cell
+        nodes[name] = value
+    return keypoints, nodes
+
+
+def _check_bearing_order(doc: Document, bearings: Bearings, node: yaml.Node) -> None:
+    """The four bearings must go round clockwise (forward, right, backward, left), as a compass does."""
+    values = [bearings.of(d) for d in CLOCKWISE]
+    gaps = [(values[(i + 1) % 4] - values[i]) % 360 for i in range(4)]
+    if any(g == 0 for g in gaps) or abs(sum(gaps) - 360) > 1e-6:
+        shown = ", ".join(f"{d} {v:g}" for d, v in zip(CLOCKWISE, values))
+        raise doc.error(
+            f"the bearings must grow clockwise from forward to right to backward to left "
+            f"(got {shown}); measure each direction again",
+            node=node,
+            field="bearings",
+        )
+
+
+def _check_reachable(
+    doc: Document, grid: Grid, keypoints: dict[str, Cell], nodes: dict[str, yaml.Node], start: str
+) -> None:
+    """Every key point must be reachable from the start by 4-connected moves over free cells."""
+    seen = np.zeros(grid.shape, dtype=bool)
+    seen[keypoints[start]] = True
+    queue = deque([keypoints[start]])
+    while queue:
+        cell = queue.popleft()
+        for n in grid.neighbours(cell):
+            if not seen[n]:
+                seen[n] = True
+                queue.append(n)
+    for name, cell in keypoints.items():
+        if not seen[cell]:
+            raise doc.error(
+                f"{list(cell)} cannot be reached from {start!r} by forward / left / backward / right "
+                "moves over free cells",
+                node=nodes[name],
+                field=join("keypoints", name),
+            )
+
+
+def mission_schema() -> dict[str, Any]:
+    """The JSON Schema of the mission format, generated from the dataclasses the loader uses."""
+    cell = {"type": "array", "prefixItems": [{"type": "integer", "minimum": 0}] * 2, "minItems": 2, "maxItems": 2}
+    top = {
+        "version": {"const": FORMAT_VERSION, "description": "mission format version"},
+        "name": {"type": "string", "description": "the mission's name (default: the file name)"},
+        "map": {
+            **json_schema(MapConfig),
+            "properties": {
+                **json_schema(MapConfig)["properties"],
+                "grid": {
+                    "description": "rows of '.'/'0' (free) and '#'/'1' (blocked): a block text or a list",
+                    "anyOf": [{"type": "string"}, {"type": "array", "items": {"type": "string"}}],
+                },
+                "file": {
+                    "type": "string",
+                    "description": "a map file in the same text format, relative to the mission",
+                },
+            },
+            "oneOf": [{"required": ["grid"]}, {"required": ["file"]}],
+        },
+        "keypoints": {
+            "type": "object",
+            "description": "name: [row, col] of each cell to visit",
+            "additionalProperties": cell,
+            "minProperties": 1,
+        },
+        "start": {"type": "string", "description": "the key point the robot starts from; the tour closes there"},
+        "start_facing": {
+            "enum": list(CLOCKWISE),
+            "default": "forward",
+            "description": "the map direction the robot faces at the start",
+        },
+        "bearings": json_schema(Bearings),
+    }
+    for name, cls in _SECTIONS.items():
+        top[name] = json_schema(cls)
+    assert list(top) == _TOP_FIELDS
+    return {
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "$id": "https://btnav.invalid/schema/mission-v1.json",
+        "title": "btnav mission",
+        "type": "object",
+        "properties": top,
+        "required": list(_REQUIRED),
+        "additionalProperties": False,
+    }

@@ -8,8 +8,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-from btnav.mission import spec
 from btnav.planning.grid import Cell, Grid
+from btnav.yamlspec import spec
 
 
 @dataclass(frozen=True)
@@ -23,7 +23,9 @@ class SimRobotConfig:
     range_noise_cm: float = spec(1.0, doc="standard deviation of the ultrasonic noise", minimum=0)
     range_dropout: float = spec(0.0, doc="probability that a ping gets no echo", minimum=0, maximum=1)
     encoder_slip: float = spec(0.0, doc="fraction of wheel travel lost to slip", minimum=0, exclusive_maximum=1)
-    drift_cm_per_m: float = spec(0.0, doc="sideways veer per metre driven (paper: 6-16 cm/m at PWM 0.6)", minimum=0, maximum=50)
+    drift_cm_per_m: float = spec(
+        0.0, doc="sideways veer per metre driven (paper: 6-16 cm/m at PWM 0.6)", minimum=0, maximum=50
+    )
 
 
 @dataclass(frozen=True)
@@ -46,7 +48,9 @@ class Fault:
     """A sensor fault from ``from_s`` to ``to_s`` (None: to the end): raise an error, read nothing, or stick."""
 
     sensor: Literal["compass", "range", "encoders"] = spec(doc="which sensor fails", required=True)
-    kind: Literal["error", "none", "stuck"] = spec(doc="error: the driver raises; none: no reading; stuck: the last reading repeats", required=True)
+    kind: Literal["error", "none", "stuck"] = spec(
+        doc="error: the driver raises; none: no reading; stuck: the last reading repeats", required=True
+    )
     from_s: float = spec(0.0, doc="start of the fault", minimum=0)
     to_s: float | None = spec(None, doc="end of the fault (omitted: to the end)", minimum=0)
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -134,6 +134,17 @@ class Grid:
             n = (cell[0] + d_row, cell[1] + d_col)
             if self.is_free(n):
                 yield n
+
+    def with_obstacles(self, cells: Iterable[Cell]) -> Grid:
+        """A copy with ``cells`` also blocked (cells off the map are ignored), for obstacles seen at run time.
+
+        ``cells`` may be any iterable of cells, such as a dict of blocked cell -> expiry time.
+        """
+        blocked = self.blocked.copy()
+        for r, c in cells:
+            if 0 <= r < self.rows and 0 <= c < self.cols:
+                blocked[r, c] = True
+        return Grid(blocked)
 
     def to_rows(self) -> list[str]:
         """The grid as text rows of '.' and '#'."""

@@ -1,0 +1,192 @@
+"""Mission files: what loads, and the one clear error (with line) for each way a file can be wrong."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from btnav.errors import MissionError
+from btnav.mission import load_mission
+from tests.conftest import MISSIONS
+
+BASE = """\
+name: corridor
+map:
+  grid: |
+    ....
+    .#..
+    ....
+keypoints:
+  home: [0, 0]
+  a: [2, 3]
+start: home
+bearings: {forward: 0, right: 90, backward: 180, left: 270}
+"""
+
+
+def error_of(write_mission, text: str, name: str = "mission.yaml") -> MissionError:
+    path = write_mission(text, name)
+    with pytest.raises(MissionError) as info:
+        load_mission(path)
+    return info.value
+
+
+def test_valid_mission_loads_with_defaults(write_mission):
+    """A minimal mission loads, with the paper's defaults filled in."""
+    m = load_mission(write_mission(BASE))
+    assert m.name == "corridor"
+    assert m.grid.shape == (3, 4)
+    assert m.keypoints == {"home": (0, 0), "a": (2, 3)}
+    assert m.start_cell == (0, 0) and m.start_facing == "forward"
+    assert m.behaviour.heading_tolerance_deg == 2 and m.behaviour.obstacle_range_cm == 100
+    assert m.behaviour.forward_pwm == 0.6 and m.behaviour.turn_pwm == 0.3
+    assert m.cell_size_cm == 60.96
+
+
+def test_ticks_per_cell_follows_the_paper(write_mission):
+    """Ticks per cell = cell size / circumference x counts per revolution, doubled on both edges."""
+    m = load_mission(write_mission(BASE + "robot: {wheel_circumference_cm: 20.42, encoder_counts_per_rev: 20}\n"))
+    assert m.ticks_per_cell == pytest.approx(60.96 / 20.42 * 20)
+    both = load_mission(write_mission(BASE + "robot: {edges: both}\n", "both.yaml"))
+    assert both.ticks_per_cell == pytest.approx(2 * 60.96 / 20.4 * 20)
+
+
+@pytest.mark.parametrize("path", sorted(MISSIONS.glob("*.yaml")), ids=lambda p: p.name)
+def test_example_missions_load(path: Path):
+    """Every shipped example mission is valid."""
+    assert load_mission(path).keypoints
+
+
+def test_grid_as_list_and_digits(write_mission):
+    """A grid may be a list of rows and use 1/0 for blocked/free."""
+    text = BASE.replace("  grid: |\n    ....\n    .#..\n    ....\n", "  grid: ['0000', '0100', '0000']\n")
+    assert load_mission(write_mission(text)).grid.blocked[1, 1]
+
+
+def test_grid_from_file_relative_to_mission(write_mission, tmp_path):
+    """map.file is read relative to the mission file."""
+    (tmp_path / "maps").mkdir()
+    (tmp_path / "maps" / "m.txt").write_text("\n  ....\n  .#..\n  ....\n\n")
+    text = BASE.replace("  grid: |\n    ....\n    .#..\n    ....\n", "  file: maps/m.txt\n")
+    assert load_mission(write_mission(text)).grid.shape == (3, 4)
+
+
+ERRORS = [
+    # (name, text, line, field, words in the message)
+    ("syntax", BASE + "behaviour: {forward_pwm: [1, }\n", 12, None, "YAML syntax"),
+    ("not a mapping", "- a\n- b\n", 1, None, "not a list"),
+    ("empty", "", 1, None, "empty"),
+    ("only comments", "# nothing here\n", 1, None, "empty"),
+    ("unknown top key", BASE + "behavior: {}\n", 12, "behavior", "did you mean 'behaviour'"),
+    ("unknown nested key", BASE + "behaviour:\n  forwrd_pwm: 0.5\n", 13, "behaviour.forwrd_pwm", "forward_pwm"),
+    ("duplicate key", BASE + "start: a\n", 12, "start", "duplicate key 'start' (first given on line 10)"),
+    ("duplicate key point", BASE.replace("  a: [2, 3]\n", "  a: [2, 3]\n  a: [2, 2]\n"), 10, "keypoints.a", "duplicate"),
+    ("missing bearings", BASE.replace("bearings: {forward: 0, right: 90, backward: 180, left: 270}\n", ""), 1,
+     "bearings", "missing required field"),
+    ("missing one bearing", BASE.replace(", left: 270", ""), 11, "bearings.left", "missing required field 'left'"),
+    ("wrong type", BASE + "behaviour: {forward_pwm: fast}\n", 12, "behaviour.forward_pwm", "expected a number"),
+    ("ragged rows", BASE.replace("    .#..\n", "    .#.\n"), 5, "map.grid", "row 1 has 3 cells"),
+    ("unknown char", BASE.replace("    .#..\n", "    .x..\n"), 5, "map.grid", "unknown cell 'x'"),
+    ("empty grid", BASE.replace("  grid: |\n    ....\n    .#..\n    ....\n", "  grid: ''\n"), 3, "map.grid", "empty"),
+    ("grid and file", BASE.replace("map:\n", "map:\n  file: x.txt\n"), 3, "map", "exactly one of"),
+    ("missing map file", BASE.replace("  grid: |\n    ....\n    .#..\n    ....\n", "  file: nope.txt\n"), 3,
+     "map.file", "no such file"),
+    ("outside", BASE.replace("a: [2, 3]", "a: [3, 3]"), 9, "keypoints.a", "outside the 3 x 4 grid"),
+    ("blocked", BASE.replace("a: [2, 3]", "a: [1, 1]"), 9, "keypoints.a", "blocked cell"),
+    ("same cell", BASE.replace("a: [2, 3]", "a: [0, 0]"), 9, "keypoints.a", "same cell as key point 'home'"),
+    ("malformed coords", BASE.replace("a: [2, 3]", "a: [2, x]"), 9, "keypoints.a", "[row, col]"),
+    ("three coords", BASE.replace("a: [2, 3]", "a: [2, 3, 1]"), 9, "keypoints.a", "[row, col]"),
+    ("start unknown", BASE.replace("start: home", "start: hom"), 10, "start", "did you mean 'home'"),
+    ("unreachable", BASE.replace("    .#..\n    ....\n", "    ####\n    ....\n"), 9, "keypoints.a", "cannot be reached"),
+    ("bearing 360", BASE.replace("left: 270", "left: 360"), 11, "bearings.left", "< 360"),
+    ("bearing negative", BASE.replace("forward: 0", "forward: -5"), 11, "bearings.forward", ">= 0"),
+    ("bearing order", BASE.replace("right: 90, backward: 180", "right: 180, backward: 90"), 11, "bearings",
+     "clockwise"),
+    ("cell size zero", BASE.replace("map:\n", "map:\n  cell_size_cm: 0\n"), 3, "map.cell_size_cm", "> 0"),
+    ("counts zero", BASE + "robot: {encoder_counts_per_rev: 0}\n", 12, "robot.encoder_counts_per_rev", "> 0"),
+    ("pwm over 1", BASE + "behaviour: {forward_pwm: 1.5}\n", 12, "behaviour.forward_pwm", "<= 1"),
+    ("pwm zero", BASE + "behaviour: {turn_pwm: 0}\n", 12, "behaviour.turn_pwm", "> 0"),
+    ("negative time", BASE + "behaviour: {obstacle_wait_s: -1}\n", 12, "behaviour.obstacle_wait_s", ">= 0"),
+    ("unknown tsp", BASE + "planner: {tsp: annealing}\n", 12, "planner.tsp", "did you mean 'anneal'"),
+    ("float seed", BASE + "planner: {seed: 1.5}\n", 12, "planner.seed", "whole number"),
+    ("bool seed", BASE + "planner: {seed: true}\n", 12, "planner.seed", "whole number"),
+    ("edges", BASE + "robot: {edges: falling}\n", 12, "robot.edges", "rising, both"),
+    ("motor pins", BASE + "drivers: {motors: {left: [5]}}\n", 12, "drivers.motors.left", "2 values"),
+    ("python tag", BASE + "name: !!python/object/apply:os.system ['echo pwned']\n", 12, None, "not allowed"),
+    ("start facing", BASE + "start_facing: north\n", 12, "start_facing", "forward, right, backward, left"),
+    ("version", "version: 2\n" + BASE, 1, "version", "version 1"),
+]
+
+
+@pytest.mark.parametrize(("name", "text", "line", "field", "words"), ERRORS, ids=[e[0] for e in ERRORS])
+def test_each_mistake_is_one_clear_error(write_mission, name, text, line, field, words):
+    """Each malformed mission raises a MissionError at the right line and field, saying what is wrong."""
+    err = error_of(write_mission, text)
+    assert err.line == line, str(err)
+    assert err.field == field, str(err)
+    assert words in err.message, str(err)
+    assert str(err).startswith(f"{err.file}:{line}")
+    assert "\n" not in str(err)
+
+
+def test_python_tag_never_runs(write_mission, tmp_path):
+    """A !!python tag is refused before anything is constructed."""
+    marker = tmp_path / "pwned"
+    error_of(write_mission, BASE + f"name: !!python/object/apply:os.system ['touch {marker}']\n")
+    assert not marker.exists()
+
+
+def test_missing_file(tmp_path):
+    """A missing file names the path."""
+    with pytest.raises(MissionError, match="no such file") as info:
+        load_mission(tmp_path / "nope.yaml")
+    assert info.value.file.endswith("nope.yaml")
+
+
+def test_directory(tmp_path):
+    """A directory is refused as such."""
+    with pytest.raises(MissionError, match="is a directory"):
+        load_mission(tmp_path)
+
+
+def test_binary_file(tmp_path):
+    """A binary file is refused as such."""
+    path = tmp_path / "m.yaml"
+    path.write_bytes(b"\x7fELF\x00\x01\x02")
+    with pytest.raises(MissionError, match="binary"):
+        load_mission(path)
+
+
+def test_not_utf8(tmp_path):
+    """Text that is not UTF-8 gives the line of the bad byte."""
+    path = tmp_path / "m.yaml"
+    path.write_bytes(b"name: x\nmap: \xff\n")
+    with pytest.raises(MissionError, match="UTF-8") as info:
+        load_mission(path)
+    assert info.value.line == 2
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root reads every file")
+def test_unreadable_map_file(write_mission, tmp_path):
+    """A map file without read permission is refused with its name."""
+    (tmp_path / "m.txt").write_text("....\n")
+    (tmp_path / "m.txt").chmod(0)
+    text = BASE.replace("  grid: |\n    ....\n    .#..\n    ....\n", "  file: m.txt\n")
+    assert "permission" in error_of(write_mission, text).message
+
+
+def test_grid_over_size_limit_is_refused_before_allocating(write_mission):
+    """A grid above 4,000,000 cells is refused from its row count and width alone."""
+    rows = ", ".join(["'" + "." * 2001 + "'"] * 2000)
+    text = BASE.replace("  grid: |\n    ....\n    .#..\n    ....\n", f"  grid: [{rows}]\n")
+    assert "over the limit" in error_of(write_mission, text).message
+
+
+def test_map_file_errors_point_into_the_map_file(write_mission, tmp_path):
+    """A bad character in a map file is reported at that file's line."""
+    (tmp_path / "m.txt").write_text("....\n....\n..?.\n")
+    text = BASE.replace("  grid: |\n    ....\n    .#..\n    ....\n", "  file: m.txt\n")
+    err = error_of(write_mission, text)
+    assert err.file.endswith("m.txt") and err.line == 3
