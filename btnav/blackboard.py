@@ -2,14 +2,23 @@
 
 The runner writes the clock and the sensors; behaviours read them and write ``/cmd/motion``. A unit
 test does the runner's part by hand: :func:`reset`, write sensor keys, tick, read the command.
+
+Beyond DESIGN.md's table, three keys carry what the tree needs to remember between behaviours:
+``/robot/offset_cm`` (the robot's (row, col) displacement from its cell's centre, from odometry, so
+that an overshoot or a stop mid-cell is made good on the next drive instead of piling up),
+``/mission/fault`` (a sensor fault that ends the mission, with its reason) and ``/mission/events``
+(``(time_s, kind, detail)`` of each wait, blockage, replan and visit, for the report and the trace).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING
 
 import py_trees
+
+from btnav.motion import ACTIONS, STOP, Motion
+
+__all__ = ["ACTIONS", "STOP", "Motion", "reset", "get", "put"]
 
 if TYPE_CHECKING:
     from btnav.mission import Mission
@@ -20,36 +29,17 @@ RANGE_CM = "/sensors/range_cm"
 TICKS = "/sensors/ticks"
 CELL = "/robot/cell"
 FACING = "/robot/facing"
+OFFSET_CM = "/robot/offset_cm"
 REMAINING = "/mission/remaining"
 VISITED = "/mission/visited"
 LEG = "/mission/leg"
 BLOCKED = "/mission/blocked"
+FAULT = "/mission/fault"
+EVENTS = "/mission/events"
 MOTION = "/cmd/motion"
 
 SENSOR_KEYS = (HEADING_DEG, RANGE_CM, TICKS)
 
-Action = Literal["stop", "forward", "left", "right"]
-ACTIONS: tuple[str, ...] = ("stop", "forward", "left", "right")
-
-
-@dataclass(frozen=True)
-class Motion:
-    """One motor command: ``left``/``right`` rotate in place; ``pwm`` is the duty cycle in [0, 1]."""
-
-    action: Action
-    pwm: float = 0.0
-
-    def __post_init__(self) -> None:
-        if self.action not in ACTIONS:
-            raise ValueError(f"motion action {self.action!r} is not one of {', '.join(ACTIONS)}")
-        if not 0.0 <= self.pwm <= 1.0:
-            raise ValueError(f"motion pwm {self.pwm} is outside [0, 1]")
-
-    def __str__(self) -> str:
-        return "stop" if self.action == "stop" else f"{self.action} {self.pwm:g}"
-
-
-STOP = Motion("stop", 0.0)
 
 
 def reset(mission: Mission) -> None:
@@ -62,10 +52,13 @@ def reset(mission: Mission) -> None:
         TICKS: (0, 0),
         CELL: mission.start_cell,
         FACING: mission.start_facing,
+        OFFSET_CM: (0.0, 0.0),
         REMAINING: [],
         VISITED: [],
         LEG: [],
         BLOCKED: {},
+        FAULT: None,
+        EVENTS: [],
         MOTION: STOP,
     }
     for key, value in initial.items():

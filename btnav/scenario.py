@@ -6,10 +6,14 @@ The dataclasses are the single source of truth for the format, like :mod:`btnav.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Literal
 
+import yaml
+
+from btnav.mission import Mission, load_grid
 from btnav.planning.grid import Cell, Grid
-from btnav.yamlspec import spec
+from btnav.yamlspec import Document, build, convert, join, spec
 
 
 @dataclass(frozen=True)
@@ -64,3 +68,82 @@ class Scenario:
     obstacles: tuple[Obstacle, ...] = ()
     faults: tuple[Fault, ...] = ()
     path: str | None = None
+
+
+_TOP_FIELDS = ["world", "robot", "obstacles", "faults"]
+
+
+def load_scenario(path: str | Path, mission: Mission) -> Scenario:
+    """Read and validate a scenario for ``mission``; every problem is a MissionError with file:line."""
+    doc = Document(path, "scenario")
+    entries = doc.mapping(doc.root, "")
+    doc.unknown_keys(entries, _TOP_FIELDS, "")
+    world = None
+    if "world" in entries:
+        world_node = entries["world"][1]
+        doc.unknown_keys(doc.mapping(world_node, "world"), ["grid", "file"], "world")
+        world, _ = load_grid(doc, world_node, "world")
+        if world.shape != mission.grid.shape:
+            raise doc.error(
+                f"the world is {world.rows} x {world.cols} but the mission map is "
+                f"{mission.grid.rows} x {mission.grid.cols}; they must be the same size",
+                node=world_node,
+                field="world",
+            )
+    truth = world or mission.grid
+    robot = build(doc, SimRobotConfig, entries["robot"][1], "robot") if "robot" in entries else SimRobotConfig()
+    obstacles = tuple(
+        _obstacle(doc, node, join("obstacles", i), truth)
+        for i, node in enumerate(doc.sequence(entries["obstacles"][1], "obstacles") if "obstacles" in entries else [])
+    )
+    faults = []
+    for i, node in enumerate(doc.sequence(entries["faults"][1], "faults") if "faults" in entries else []):
+        fault = build(doc, Fault, node, join("faults", i))
+        if fault.to_s is not None and fault.to_s < fault.from_s:
+            raise doc.error("to_s must not be before from_s", node=node, field=join("faults", i))
+        faults.append(fault)
+    return Scenario(world=world, robot=robot, obstacles=obstacles, faults=tuple(faults), path=str(path))
+
+
+def _obstacle(doc: Document, node: yaml.Node, path: str, truth: Grid) -> Obstacle:
+    entries = doc.mapping(node, path)
+    doc.unknown_keys(entries, ["cell", "walk", "from_s", "to_s", "step_s"], path)
+    if ("cell" in entries) == ("walk" in entries):
+        raise doc.error("give exactly one of 'cell: [row, col]' or 'walk: [[row, col], ...]'", node=node, field=path)
+
+    def number(key: str, default: float | None, positive: bool = False) -> float | None:
+        if key not in entries:
+            return default
+        value = convert(doc, float, entries[key][1], join(path, key), {"exclusive_minimum": 0} if positive else {"minimum": 0})
+        return float(value)
+
+    def cell(n: yaml.Node, where: str) -> Cell:
+        pair = convert(doc, tuple[int, int], n, where, {})
+        if not truth.in_bounds(pair):
+            raise doc.error(f"{list(pair)} is outside the {truth.rows} x {truth.cols} map", node=n, field=where)
+        if not truth.is_free(pair):
+            raise doc.error(f"{list(pair)} is a wall; moving obstacles stand on free cells", node=n, field=where)
+        return pair
+
+    if "cell" in entries:
+        walk: tuple[Cell, ...] = (cell(entries["cell"][1], join(path, "cell")),)
+    else:
+        items = doc.sequence(entries["walk"][1], join(path, "walk"))
+        if not items:
+            raise doc.error("a walk needs at least one cell", node=entries["walk"][1], field=join(path, "walk"))
+        walk = tuple(cell(n, join(join(path, "walk"), i)) for i, n in enumerate(items))
+        for i, (a, b) in enumerate(zip(walk, walk[1:])):
+            if abs(a[0] - b[0]) + abs(a[1] - b[1]) != 1:
+                raise doc.error(
+                    f"{list(a)} to {list(b)} is not one step; a walker moves to a 4-neighbour each step",
+                    node=items[i + 1],
+                    field=join(join(path, "walk"), i + 1),
+                )
+    from_s = number("from_s", 0.0)
+    to_s = number("to_s", None)
+    step_s = number("step_s", None, positive=True)
+    if len(walk) > 1 and step_s is None:
+        raise doc.error("a walk of several cells needs step_s (seconds per cell)", node=node, field=join(path, "step_s"))
+    if to_s is not None and to_s < from_s:
+        raise doc.error("to_s must not be before from_s", node=entries["to_s"][1], field=join(path, "to_s"))
+    return Obstacle(walk=walk, from_s=float(from_s), to_s=to_s, step_s=step_s)

@@ -7,18 +7,18 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
-from btnav.blackboard import Motion
 from btnav.errors import DriverError
+from btnav.motion import Motion
 
 __all__ = ["Clock", "Compass", "DriverError", "DriverSet", "Motors", "Rangefinder", "WheelEncoders"]
 
 
 @runtime_checkable
 class Compass(Protocol):
-    def heading_deg(self) -> float:
-        """Heading in [0, 360), clockwise from magnetic north; raises DriverError when unreadable."""
+    def heading_deg(self) -> float | None:
+        """Heading in [0, 360), clockwise from north; None or DriverError when unreadable."""
         ...
 
 
@@ -68,6 +68,7 @@ class DriverSet:
     motors: Motors
     clock: Clock
     closers: list[Callable[[], None]] = field(default_factory=list)
+    world: Any = None  # the simulator's ground truth (pose, collisions) for the trace; None on hardware
 
     def close(self) -> None:
         """Stop the motors, then release every part (each closer runs even if another fails)."""

@@ -14,7 +14,7 @@ from __future__ import annotations
 import threading
 from typing import Any, Literal
 
-from btnav.blackboard import Motion
+from btnav.motion import Motion
 
 __all__ = ["DIRECTION_SIGNS", "WheelEncoders"]
 

@@ -238,7 +238,11 @@ class FakeQMC5883L(FakeCompass):
 
     def set_raw(self, x: int, y: int, z: int = 0, *, overflow: bool = False) -> None:
         """Data registers X, Y, Z little-endian; ``overflow`` sets the status register's overflow bit."""
-        data = [*_int16_bytes(x, big_endian=False), *_int16_bytes(y, big_endian=False), *_int16_bytes(z, big_endian=False)]
+        data = [
+            *_int16_bytes(x, big_endian=False),
+            *_int16_bytes(y, big_endian=False),
+            *_int16_bytes(z, big_endian=False),
+        ]
         status = 0x01 | (0x02 if overflow else 0x00)
         self.bus.poke(self.address, 0x00, [*data, status])
 
@@ -247,8 +251,9 @@ class FakeQMC5883L(FakeCompass):
         self.set_raw(32767, 32767, 32767, overflow=True)
 
 
-def fake_compass_bus(chip: str = "hmc5883l", *, bus: int = 1, heading_deg: float = 0.0,
-                     address: int | None = None) -> tuple[FakeSMBus, FakeCompass]:
+def fake_compass_bus(
+    chip: str = "hmc5883l", *, bus: int = 1, heading_deg: float = 0.0, address: int | None = None
+) -> tuple[FakeSMBus, FakeCompass]:
     """A FakeSMBus carrying one fake compass (``hmc5883l`` or ``qmc5883l``) that reads ``heading_deg``."""
     fake_bus = FakeSMBus(bus)
     models: dict[str, type[FakeCompass]] = {"hmc5883l": FakeHMC5883L, "qmc5883l": FakeQMC5883L}

@@ -246,9 +246,7 @@ class HMC5883L:
         """Heading in [0, 360): calibrated x, y -> atan2 in degrees + declination. Raises DriverError."""
         x, y, _ = self.read_raw()
         check_measured(self.part, self.bus, self.address, x, y)
-        return heading_from_field(
-            x, y, offsets=self.offsets, scales=self.scales, declination_deg=self.declination_deg
-        )
+        return heading_from_field(x, y, offsets=self.offsets, scales=self.scales, declination_deg=self.declination_deg)
 
     def close(self) -> None:
         """Release the bus if this driver opened it; safe to call twice."""

@@ -13,7 +13,8 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
-from btnav.blackboard import STOP, Motion
+from btnav.motion import STOP, Motion
+from btnav.errors import DriverError
 
 __all__ = ["GpioMotors"]
 
@@ -65,10 +66,14 @@ class GpioMotors:
         return self._last
 
     def apply(self, motion: Motion) -> None:
-        """Drive as ``motion`` says: forward, rotate left, rotate right or stop, at ``motion.pwm``."""
+        """Drive as ``motion`` says: forward, rotate left, rotate right or stop, at ``motion.pwm``.
+
+        After close() a stop is a no-op and anything else raises DriverError."""
         with self._lock:
             if self._closed:
-                return
+                if motion.action == "stop":
+                    return
+                raise DriverError(f"motors on GPIO {self.left_pins} and {self.right_pins}: {motion} after close()")
             if motion.action == "forward":
                 self._robot.forward(motion.pwm)
             elif motion.action == "left":

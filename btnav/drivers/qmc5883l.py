@@ -98,7 +98,9 @@ class QMC5883L:
         try:
             chip_id = self._smbus.read_byte_data(self.address, REG_CHIP_ID)
         except OSError as exc:
-            raise DriverError(f"{self._where()}: reading the chip id failed: {describe_oserror(exc, self.bus)}") from exc
+            raise DriverError(
+                f"{self._where()}: reading the chip id failed: {describe_oserror(exc, self.bus)}"
+            ) from exc
         if chip_id != CHIP_ID:
             from btnav.drivers.hmc5883l import DEFAULT_ADDRESS as HMC_ADDRESS
             from btnav.drivers.hmc5883l import answers_as_hmc5883l
@@ -148,9 +150,7 @@ class QMC5883L:
         """Heading in [0, 360): calibrated x, y -> atan2 in degrees + declination. Raises DriverError."""
         x, y, _ = self.read_raw()
         check_measured(self.part, self.bus, self.address, x, y)
-        return heading_from_field(
-            x, y, offsets=self.offsets, scales=self.scales, declination_deg=self.declination_deg
-        )
+        return heading_from_field(x, y, offsets=self.offsets, scales=self.scales, declination_deg=self.declination_deg)
 
     def close(self) -> None:
         """Release the bus if this driver opened it; safe to call twice."""

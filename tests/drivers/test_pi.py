@@ -1,0 +1,278 @@
+"""build_pi_drivers and probe_compasses on mock pins and fake I2C buses."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+from gpiozero import BadPinFactory, Device
+from gpiozero.pins.mock import MockFactory
+
+from btnav.motion import Motion
+from btnav.drivers.base import DriverSet
+from btnav.drivers.encoders import WheelEncoders
+from btnav.drivers.fakes import FakeHMC5883L, FakeQMC5883L, FakeSMBus
+from btnav.drivers.hmc5883l import HMC5883L
+from btnav.drivers.pi import build_pi_drivers, probe_compasses, wants_fake_i2c
+from btnav.drivers.qmc5883l import QMC5883L
+from btnav.errors import DriverError
+from btnav.mission import Bearings, CompassWiring, DriversConfig, EncoderWiring, Mission, RobotConfig
+from btnav.planning.grid import Grid
+
+
+def make_mission(drivers: DriversConfig | None = None, robot: RobotConfig | None = None) -> Mission:
+    """A two-cell mission starting at home facing right (bearing 101.5)."""
+    return Mission(
+        name="bench",
+        grid=Grid.from_rows([".."]),
+        cell_size_cm=60.96,
+        keypoints={"home": (0, 0), "shelf": (0, 1)},
+        start="home",
+        start_facing="right",
+        bearings=Bearings(forward=12.0, right=101.5, backward=191.0, left=283.0),
+        robot=robot or RobotConfig(),
+        drivers=drivers or DriversConfig(),
+    )
+
+
+def with_compass(**changes: object) -> DriversConfig:
+    return DriversConfig(compass=dataclasses.replace(CompassWiring(), **changes))
+
+
+def pin_state(factory: MockFactory, pin: int) -> float:
+    return float(factory.pin(pin).state)
+
+
+@pytest.fixture
+def hmc_bus() -> FakeSMBus:
+    """A fake bus 1 with an HMC5883L reading 200 degrees."""
+    bus = FakeSMBus(1)
+    FakeHMC5883L(bus).set_heading(200.0)
+    return bus
+
+
+def test_builds_every_part_on_mock_pins_and_a_fake_bus(mock_factory: MockFactory, hmc_bus: FakeSMBus) -> None:
+    """The set has a compass, rangefinder, encoders, motors and clock, and each one answers."""
+    drivers = build_pi_drivers(make_mission(), pin_factory=mock_factory, smbus=hmc_bus)
+    try:
+        assert isinstance(drivers, DriverSet)
+        assert isinstance(drivers.compass, HMC5883L)
+        assert abs(drivers.compass.heading_deg() - 200.0) < 0.2
+        assert drivers.rangefinder.range_cm() is None  # mock echo pin: no echo
+        assert drivers.encoders.ticks() == (0, 0)
+        drivers.motors.apply(Motion("forward", 0.6))
+        assert pin_state(mock_factory, 5) == 0.6 and pin_state(mock_factory, 13) == 0.6
+        t0 = drivers.clock.now_s()
+        drivers.clock.wait_until(t0 + 0.01)
+        assert drivers.clock.now_s() >= t0 + 0.01
+    finally:
+        drivers.close()
+
+
+def test_close_stops_the_motors_and_releases_every_pin(mock_factory: MockFactory, hmc_bus: FakeSMBus) -> None:
+    """DriverSet.close() puts the motor pins at 0 and frees the pins, so a second set can be built."""
+    drivers = build_pi_drivers(make_mission(), pin_factory=mock_factory, smbus=hmc_bus)
+    drivers.motors.apply(Motion("left", 0.3))
+    drivers.close()
+    assert [pin_state(mock_factory, p) for p in (5, 6, 13, 19)] == [0.0, 0.0, 0.0, 0.0]
+    assert not hmc_bus.closed  # the caller's bus
+    build_pi_drivers(make_mission(), pin_factory=mock_factory, smbus=hmc_bus).close()
+
+
+def test_motor_commands_set_the_encoder_signs(mock_factory: MockFactory, hmc_bus: FakeSMBus) -> None:
+    """The motors tell the single-channel encoders each command: a left turn counts the left wheel down."""
+    drivers = build_pi_drivers(make_mission(), pin_factory=mock_factory, smbus=hmc_bus)
+    try:
+        drivers.motors.apply(Motion("left", 0.3))
+        left_pin = mock_factory.pin(17)
+        for _ in range(5):
+            left_pin.drive_high()
+            left_pin.drive_low()
+        assert drivers.encoders.ticks() == (-5, 0)
+    finally:
+        drivers.close()
+
+
+def test_quadrature_wiring_builds_rotary_encoders(mock_factory: MockFactory, hmc_bus: FakeSMBus) -> None:
+    """Both channel B pins set means quadrature encoders."""
+    mission = make_mission(DriversConfig(encoders=EncoderWiring(left_b=22, right_b=25)))
+    drivers = build_pi_drivers(mission, pin_factory=mock_factory, smbus=hmc_bus)
+    try:
+        assert isinstance(drivers.encoders, WheelEncoders) and drivers.encoders.quadrature
+    finally:
+        drivers.close()
+
+
+@pytest.mark.parametrize(
+    ("encoders", "robot", "words"),
+    [
+        (EncoderWiring(left_b=22), RobotConfig(), "set both drivers.encoders.left_b and right_b"),
+        (EncoderWiring(left_b=22, right_b=25), RobotConfig(edges="both"), "set robot.edges: rising"),
+    ],
+)
+def test_inconsistent_encoder_wiring_is_one_line(
+    mock_factory: MockFactory, hmc_bus: FakeSMBus, encoders: EncoderWiring, robot: RobotConfig, words: str
+) -> None:
+    """One B pin only, or quadrature on both edges, is a one-line DriverError that leaves no pin taken."""
+    mission = make_mission(DriversConfig(encoders=encoders), robot)
+    with pytest.raises(DriverError, match=words) as info:
+        build_pi_drivers(mission, pin_factory=mock_factory, smbus=hmc_bus)
+    assert "\n" not in str(info.value)
+    build_pi_drivers(make_mission(), pin_factory=mock_factory, smbus=hmc_bus).close()
+
+
+def test_auto_finds_a_qmc5883l_at_0x0d(mock_factory: MockFactory) -> None:
+    """chip: auto with no HMC5883L at 0x1E takes the QMC5883L at 0x0D."""
+    bus = FakeSMBus(1)
+    FakeQMC5883L(bus).set_heading(12.0)
+    drivers = build_pi_drivers(make_mission(with_compass(address=0x1E)), pin_factory=mock_factory, smbus=bus)
+    try:
+        assert isinstance(drivers.compass, QMC5883L)
+        assert abs(drivers.compass.heading_deg() - 12.0) < 0.2
+    finally:
+        drivers.close()
+
+
+def test_auto_prefers_the_hmc5883l(mock_factory: MockFactory, hmc_bus: FakeSMBus) -> None:
+    """With both chips on the bus, auto probes 0x1E first."""
+    FakeQMC5883L(hmc_bus).set_heading(12.0)
+    drivers = build_pi_drivers(make_mission(), pin_factory=mock_factory, smbus=hmc_bus)
+    try:
+        assert isinstance(drivers.compass, HMC5883L)
+    finally:
+        drivers.close()
+
+
+def test_auto_without_any_compass_names_the_addresses_tried(mock_factory: MockFactory) -> None:
+    """An empty bus is one DriverError naming the bus and both addresses, and no GPIO pin stays taken."""
+    with pytest.raises(DriverError, match=r"bus 1: no HMC5883L or QMC5883L answered at 0x1e, 0x0d") as info:
+        build_pi_drivers(make_mission(), pin_factory=mock_factory, smbus=FakeSMBus(1))
+    assert "\n" not in str(info.value)
+
+
+def test_named_chip_that_is_not_there_gives_the_hint(mock_factory: MockFactory) -> None:
+    """chip: hmc5883l on a board that carries a QMC5883L points to the setting."""
+    bus = FakeSMBus(1)
+    FakeQMC5883L(bus).set_heading(0.0)
+    with pytest.raises(DriverError, match="set drivers.compass.chip: qmc5883l"):
+        build_pi_drivers(make_mission(with_compass(chip="hmc5883l")), pin_factory=mock_factory, smbus=bus)
+
+
+def test_dry_run_on_mock_pins_uses_a_fake_compass(monkeypatch: pytest.MonkeyPatch, no_pin_factory: None) -> None:
+    """GPIOZERO_PIN_FACTORY=mock without a bus gives a fake compass that reads the start bearing."""
+    monkeypatch.setenv("GPIOZERO_PIN_FACTORY", "mock")
+    monkeypatch.setenv("GPIOZERO_MOCK_PIN_CLASS", "mockpwmpin")
+    mission = make_mission(with_compass(declination_deg=3.0, offsets=(40.0, -10.0)))
+    drivers = build_pi_drivers(mission)
+    try:
+        assert abs(drivers.compass.heading_deg() - 101.5) < 0.2
+        drivers.motors.apply(Motion("forward", 0.6))
+        assert pin_state(Device.pin_factory, 5) == 0.6
+    finally:
+        drivers.close()
+    assert pin_state(Device.pin_factory, 5) == 0.0
+
+
+def test_dry_run_fake_follows_the_named_chip(mock_factory: MockFactory) -> None:
+    """On mock pins with chip: qmc5883l the fake bus carries a QMC5883L."""
+    drivers = build_pi_drivers(make_mission(with_compass(chip="qmc5883l")), pin_factory=mock_factory)
+    try:
+        assert isinstance(drivers.compass, QMC5883L)
+    finally:
+        drivers.close()
+
+
+def test_fake_i2c_rule() -> None:
+    """Fake I2C when BTNAV_FAKE_I2C=1, real when 0, else exactly when the pins are mock pins."""
+    mock, real = MockFactory(), object()
+    assert wants_fake_i2c(mock, {}) and not wants_fake_i2c(real, {})
+    assert wants_fake_i2c(real, {"BTNAV_FAKE_I2C": "1"})
+    assert not wants_fake_i2c(mock, {"BTNAV_FAKE_I2C": "0"})
+    with pytest.raises(DriverError, match="use 1"):
+        wants_fake_i2c(mock, {"BTNAV_FAKE_I2C": "yes"})
+
+
+def test_real_bus_forced_on_mock_pins_reports_the_missing_device(
+    monkeypatch: pytest.MonkeyPatch, mock_factory: MockFactory
+) -> None:
+    """BTNAV_FAKE_I2C=0 on a machine without /dev/i2c-N is one line saying to enable I2C."""
+    monkeypatch.setenv("BTNAV_FAKE_I2C", "0")
+    with pytest.raises(DriverError, match="/dev/i2c-97 is missing: enable I2C") as info:
+        build_pi_drivers(make_mission(with_compass(bus=97)), pin_factory=mock_factory)
+    assert "\n" not in str(info.value)
+
+
+def test_unknown_pin_factory_is_one_line(monkeypatch: pytest.MonkeyPatch, no_pin_factory: None) -> None:
+    """A factory gpiozero cannot load is one DriverError line naming lgpio and the mock dry run."""
+    monkeypatch.setenv("GPIOZERO_PIN_FACTORY", "no-such-factory")
+    with pytest.raises(DriverError) as info:
+        build_pi_drivers(make_mission(), smbus=FakeSMBus(1))
+    message = str(info.value)
+    assert message.startswith("no GPIO pin factory") and "\n" not in message
+    assert "lgpio" in message and "GPIOZERO_PIN_FACTORY=mock GPIOZERO_MOCK_PIN_CLASS=mockpwmpin" in message
+
+
+def test_no_default_pin_factory_is_one_line(monkeypatch: pytest.MonkeyPatch, no_pin_factory: None) -> None:
+    """When none of gpiozero's default factories loads (a laptop), the error is the same one line."""
+
+    def none_loads() -> None:
+        raise BadPinFactory("Unable to load any default pin factory!")
+
+    monkeypatch.setattr(Device, "_default_pin_factory", staticmethod(none_loads))
+    with pytest.raises(DriverError, match="^no GPIO pin factory .*install lgpio") as info:
+        build_pi_drivers(make_mission(), smbus=FakeSMBus(1))
+    assert "\n" not in str(info.value)
+
+
+def test_mock_pins_without_pwm_say_which_class_to_use(plain_mock_factory: MockFactory, hmc_bus: FakeSMBus) -> None:
+    """Plain mock pins cannot drive the motors: the error names GPIOZERO_MOCK_PIN_CLASS=mockpwmpin and frees
+    the pins taken so far."""
+    with pytest.raises(DriverError, match="GPIOZERO_MOCK_PIN_CLASS=mockpwmpin") as info:
+        build_pi_drivers(make_mission(), pin_factory=plain_mock_factory, smbus=hmc_bus)
+    assert "\n" not in str(info.value)
+    WheelEncoders(17, 27, pin_factory=plain_mock_factory).close()
+
+
+def test_pin_in_use_names_the_part_and_pins(mock_factory: MockFactory, hmc_bus: FakeSMBus) -> None:
+    """A pin already taken is a DriverError naming the part and its pins."""
+    blocker = WheelEncoders(5, 26, pin_factory=mock_factory)
+    try:
+        with pytest.raises(DriverError, match=r"motors on GPIO5/6 and GPIO13/19"):
+            build_pi_drivers(make_mission(), pin_factory=mock_factory, smbus=hmc_bus)
+    finally:
+        blocker.close()
+
+
+def test_probe_lists_the_compasses_by_address() -> None:
+    """Both chips on the bus are listed, sorted by address, with their names."""
+    bus = FakeSMBus(1)
+    FakeHMC5883L(bus)
+    FakeQMC5883L(bus)
+    assert probe_compasses(bus) == [(0x0D, "qmc5883l"), (0x1E, "hmc5883l")]
+
+
+def test_probe_ignores_impostors_unless_scanning() -> None:
+    """A part at 0x1E without H43 is not a compass; a scan lists every answering address as unknown."""
+    bus = FakeSMBus(1)
+    bus.add_device(0x1E, {0x0A: 1, 0x0B: 2, 0x0C: 3})
+    bus.add_device(0x68)
+    FakeQMC5883L(bus)
+    assert probe_compasses(bus) == [(0x0D, "qmc5883l")]
+    assert probe_compasses(bus, scan=True) == [(0x0D, "qmc5883l"), (0x1E, "unknown"), (0x68, "unknown")]
+
+
+def test_probe_of_a_missing_bus_number_is_a_driver_error() -> None:
+    """probe_compasses(N) opens /dev/i2c-N and says to enable I2C when it is missing."""
+    with pytest.raises(DriverError, match="/dev/i2c-97 is missing"):
+        probe_compasses(97)
+
+
+@pytest.mark.pi
+def test_real_compass_answers_on_the_pi(real_pi: None) -> None:
+    """On the robot, bus 1 carries a compass that gives a heading in [0, 360)."""
+    found = probe_compasses(1)
+    assert found, "no compass answered on I2C bus 1"
+    address, chip = found[0]
+    driver_class = HMC5883L if chip == "hmc5883l" else QMC5883L
+    with driver_class(bus=1, address=address) as compass:
+        assert 0.0 <= compass.heading_deg() < 360.0
