@@ -19,7 +19,7 @@ $(VENV)/.installed-dev: pyproject.toml | $(BIN)/activate
 	touch $(VENV)/.installed $@
 
 run: $(VENV)/.installed
-	$(BIN)/btnav check missions/mall.yaml
+	$(BIN)/btnav run missions/mall.yaml --scenario missions/scenarios/mall-crowd.yaml
 
 # Graphviz's `dot` renders trees as svg/png; install it where we can (root with apt), else those tests skip.
 graphviz:

@@ -15,6 +15,7 @@ from typing import NoReturn
 from btnav import __version__
 from btnav.errors import BtnavError
 from btnav.mission import Mission, load_mission, mission_schema
+from btnav.safety import Terminated
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -65,9 +66,162 @@ def cmd_schema(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_plan(args: argparse.Namespace) -> int:
+    from btnav.planning.route import plan_route
+
+    mission = load_mission(args.mission)
+    route = plan_route(mission, method=args.method, seed=args.seed)
+    if args.json:
+        _emit_json(
+            {
+                "order": list(route.order),
+                "length": route.length,
+                "legs": [
+                    {"from": leg.frm, "to": leg.to, "length": leg.length, "path": [list(c) for c in leg.path]}
+                    for leg in route.legs
+                ],
+                "method": route.method,
+                "optimal": route.optimal,
+                "baseline_length": route.baseline_length,
+            }
+        )
+        return EXIT_OK
+    metres = route.length * mission.cell_size_cm / 100
+    print(f"{mission.name}: {' -> '.join(route.order)}")
+    for leg in route.legs:
+        print(f"  {leg.frm:>14} -> {leg.to:<14} {leg.length:5d} cells")
+    proof = "proved optimal" if route.optimal else "not proved optimal"
+    print(f"total {route.length} cells ({metres:.1f} m), {route.method}, {proof}")
+    saved = route.baseline_length - route.length
+    pct = 100 * saved / route.baseline_length if route.baseline_length else 0.0
+    print(f"nearest neighbour (the paper's 'without SA'): {route.baseline_length} cells; {saved} cells saved ({pct:.1f} %)")
+    return EXIT_OK
+
+
+def _write_output(data: str | bytes, out: str | None) -> None:
+    if out is None:
+        if isinstance(data, bytes):
+            raise UsageError("svg/png output is binary: give -o FILE")
+        sys.stdout.write(data if data.endswith("\n") else data + "\n")
+        return
+    try:
+        with open(out, "wb") as f:
+            f.write(data.encode() if isinstance(data, str) else data)
+    except OSError as exc:
+        raise UsageError(f"{out}: cannot write: {exc.strerror or exc}") from None
+
+
+def cmd_tree(args: argparse.Namespace) -> int:
+    from btnav import blackboard as bb
+    from btnav.trees.mission import create_mission_tree
+    from btnav.trees.render import render
+
+    mission = load_mission(args.mission)
+    bb.reset(mission)
+    root = create_mission_tree(mission)
+    _write_output(render(root, args.format, blackboard=args.blackboard), args.output)
+    return EXIT_OK
+
+
+def _load_scenario(path: str | None, mission: Mission):  # type: ignore[no-untyped-def]
+    if path is None:
+        return None
+    from btnav.scenario import load_scenario
+
+    return load_scenario(path, mission)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from btnav.drivers import build_drivers
+    from btnav.progress import Progress
+    from btnav.runner import Runner, trace_header
+    from btnav.trace import TraceWriter
+
+    mission = load_mission(args.mission)
+    scenario = _load_scenario(args.scenario, mission)
+    if args.driver != "sim" and scenario is not None:
+        raise UsageError("--scenario describes a simulated world; it only goes with --driver sim")
+    options = {"scenario": scenario, "seed": args.seed} if args.driver == "sim" else {}
+    drivers = build_drivers(args.driver, mission, **options)
+    if args.realtime and args.driver == "sim":
+        from btnav.drivers.clock import PacedClock
+
+        drivers.clock = PacedClock(drivers.clock)
+    trace = None
+    try:
+        if args.trace:
+            trace = TraceWriter(args.trace, trace_header(mission, args.scenario, args.seed, args.hz, args.driver))
+        progress = None if args.json else Progress.for_terminal(sys.stderr, show_tree=args.show_tree)
+        runner = Runner(mission, drivers, hz=args.hz, max_time_s=args.max_time, trace=trace,
+                        on_tick=progress.update if progress else None, watchdog=args.driver != "sim")
+        result = runner.run()
+        if progress:
+            progress.finish()
+    finally:
+        drivers.close()
+    if args.json:
+        _emit_json(result.as_json())
+    else:
+        print(report(mission, result))
+    return EXIT_OK if result.status == "success" else EXIT_FAILED
+
+
+def report(mission: Mission, result) -> str:  # type: ignore[no-untyped-def]
+    """The human summary of a run."""
+    metres = result.cells_travelled * mission.cell_size_cm / 100
+    lines = [
+        f"{mission.name}: {result.status}: {result.reason}",
+        f"  visited   {' -> '.join(result.visited) or '(none)'} ({len(result.visited)} of {len(mission.keypoints)})",
+        f"  time      {result.time_s:.1f} s mission time, {result.ticks} ticks",
+        f"  travelled {result.cells_travelled} cells ({metres:.1f} m)",
+        f"  events    {result.obstacle_waits} obstacle waits, {result.replans} replans, "
+        f"{result.sensor_faults} sensor faults, {result.collisions} collisions",
+        f"  final     cell {tuple(result.final_cell)}",
+    ]
+    return "\n".join(lines)
+
+
+def cmd_map(args: argparse.Namespace) -> int:
+    from btnav.mapview import picture, text_map
+
+    mission = load_mission(args.mission)
+    route: list = []
+    if args.route:
+        from btnav.planning.route import plan_route
+
+        route = [c for leg in plan_route(mission).legs for c in leg.path]
+    driven: list = []
+    if args.trace:
+        from btnav.trace import read_trace
+
+        driven = [tuple(t["cell"]) for t in read_trace(args.trace).ticks]
+    if args.format == "text":
+        _write_output(text_map(mission, route, driven), args.output)
+    else:
+        _write_output(picture(mission, args.format, route, driven), args.output)
+    return EXIT_OK
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    from btnav.replay import replay
+
+    print(replay(args.trace, tick=args.tick, time_s=args.time))
+    return EXIT_OK
+
+
 # --- the parser ---------------------------------------------------------------------------------------
 
 Command = Callable[[argparse.Namespace], int]
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"{text} must be a positive number")
+    return value
 
 
 def _mission_arg(p: argparse.ArgumentParser) -> None:
@@ -93,6 +247,58 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=cmd_check)
 
+    p = sub.add_parser("plan", help="order the key points into the shortest tour and print it",
+                       description="Plan MISSION's tour: A* distances between key points, then the exact "
+                       "solver (small missions) or simulated annealing; compare with nearest neighbour.")
+    _mission_arg(p)
+    p.add_argument("--method", choices=["auto", "exact", "anneal", "nearest"], help="tour solver (default: the mission's planner.tsp)")
+    p.add_argument("--seed", type=int, help="annealing seed (default: the mission's planner.seed)")
+    p.add_argument("--json", action="store_true", help="print the plan as JSON")
+    p.set_defaults(func=cmd_plan)
+
+    p = sub.add_parser("tree", help="render the mission's behaviour tree",
+                       description="Render MISSION's behaviour tree as text, Graphviz dot, or an SVG/PNG "
+                       "picture (svg/png need Graphviz's dot program).")
+    _mission_arg(p)
+    p.add_argument("--format", choices=["ascii", "unicode", "dot", "svg", "png"], default="ascii", help="output format (default ascii)")
+    p.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of standard output")
+    p.add_argument("--blackboard", action="store_true", help="show the blackboard keys each behaviour reads and writes")
+    p.set_defaults(func=cmd_tree)
+
+    p = sub.add_parser("run", help="run a mission on the simulator (default) or a robot",
+                       description="Run MISSION tick by tick and print a report. Exit 0 when every key point "
+                       "was visited and the robot is home, 1 when the mission failed (reason printed).")
+    _mission_arg(p)
+    p.add_argument("--driver", default="sim", help="driver set: sim (default), pi, or an installed plugin")
+    p.add_argument("--scenario", metavar="FILE", help="simulated world: obstacles, noise, faults (sim only)")
+    p.add_argument("--seed", type=int, default=0, help="simulator seed: same seed, same trace (default 0)")
+    p.add_argument("--hz", type=_positive_float, default=20.0, help="tick rate (default 20)")
+    p.add_argument("--realtime", action="store_true", help="pace the simulator to the wall clock")
+    p.add_argument("--max-time", type=_positive_float, metavar="S", help="stop after S seconds of mission time")
+    p.add_argument("--trace", metavar="FILE", help="write a JSON Lines trace, one line per tick")
+    p.add_argument("--show-tree", action="store_true", help="print the tree with statuses when its tip changes")
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("map", help="draw the map with key points, route and the path driven",
+                       description="Draw MISSION's map: obstacles, key points, with --route the planned tour, "
+                       "with --trace the cells actually driven. png/svg need matplotlib (extra 'plot').")
+    _mission_arg(p)
+    p.add_argument("--route", action="store_true", help="draw the planned route")
+    p.add_argument("--trace", metavar="FILE", help="draw the path driven in a trace")
+    p.add_argument("--format", choices=["text", "png", "svg"], default="text", help="output format (default text)")
+    p.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of standard output")
+    p.set_defaults(func=cmd_map)
+
+    p = sub.add_parser("replay", help="show the tree, sensors and map at one moment of a trace",
+                       description="Rebuild a run from its trace by feeding the recorded sensor readings to a "
+                       "fresh tree, and show the tree with statuses, the sensors and the map at that tick.")
+    p.add_argument("trace", metavar="TRACE", help="a trace written by btnav run --trace")
+    when = p.add_mutually_exclusive_group()
+    when.add_argument("--tick", type=int, metavar="N", help="the tick to show (default: the last)")
+    when.add_argument("--time", type=float, metavar="S", help="the first tick at or after S seconds")
+    p.set_defaults(func=cmd_replay)
+
     p = sub.add_parser("schema", help="print the JSON Schema of mission files",
                        description="Print the JSON Schema (draft 2020-12) of the mission format, for "
                        "editors: save it and add '# yaml-language-server: $schema=FILE' to a mission.")
@@ -109,7 +315,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stderr.write(f"{exc}\n")
         return EXIT_USAGE
     except KeyboardInterrupt:
-        sys.stderr.write("btnav: interrupted\n")
+        sys.stderr.write("btnav: interrupted; motors stopped\n")
         return EXIT_INTERRUPTED
+    except Terminated:
+        sys.stderr.write("btnav: terminated; motors stopped\n")
+        return Terminated.exit_code
     except BrokenPipeError:
         return EXIT_OK

@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import time
 
-__all__ = ["RealClock"]
+from btnav.drivers.base import Clock
+
+__all__ = ["PacedClock", "RealClock"]
 
 
 class RealClock:
@@ -28,3 +30,19 @@ class RealClock:
             if remaining <= 0.0:
                 return
             time.sleep(remaining)
+
+
+class PacedClock:
+    """A simulated clock held to the wall clock: ``btnav run --realtime`` on the simulator."""
+
+    def __init__(self, inner: Clock) -> None:
+        self.inner = inner
+        self.wall = RealClock()
+        self.offset_s = inner.now_s()
+
+    def now_s(self) -> float:
+        return self.inner.now_s()
+
+    def wait_until(self, t_s: float) -> None:
+        self.inner.wait_until(t_s)
+        self.wall.wait_until(t_s - self.offset_s)

@@ -1,0 +1,123 @@
+"""What every mission behaviour shares: declared blackboard access, the leg geometry, the blocked rule."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import py_trees
+from py_trees.common import Access
+
+from btnav import blackboard as bb
+from btnav.mission import Mission
+from btnav.planning.grid import DIRECTIONS, Cell, direction_between
+
+
+class MissionBehaviour(py_trees.behaviour.Behaviour):
+    """A behaviour of a mission: ``READS`` / ``WRITES`` name the keys it may touch (shown in renderings)."""
+
+    READS: tuple[str, ...] = ()
+    WRITES: tuple[str, ...] = ()
+
+    def __init__(self, name: str, mission: Mission) -> None:
+        super().__init__(name)
+        self.mission = mission
+        self.board = self.attach_blackboard_client(name=name)
+        for key in self.READS:
+            self.board.register_key(key, access=Access.READ)
+        for key in self.WRITES:
+            self.board.register_key(key, access=Access.WRITE)
+
+    def get(self, key: str) -> object:
+        return self.board.get(key)
+
+    def put(self, key: str, value: object) -> None:
+        self.board.set(key, value)
+
+    def command(self, action: str, pwm: float = 0.0) -> None:
+        self.put(bb.MOTION, bb.STOP if action == "stop" else bb.Motion(action, pwm))  # type: ignore[arg-type]
+
+    def terminate(self, new_status: py_trees.common.Status) -> None:
+        """A behaviour that is pre-empted leaves the robot stopped."""
+        if new_status == py_trees.common.Status.INVALID and bb.MOTION in self.WRITES:
+            self.put(bb.MOTION, bb.STOP)
+
+
+def next_step(leg: list[Cell], cell: Cell) -> tuple[Cell, str] | None:
+    """The next cell of ``leg`` after ``cell`` and its map direction; None at the end or off the leg."""
+    try:
+        i = leg.index(cell)
+    except ValueError:
+        return None
+    if i + 1 >= len(leg):
+        return None
+    return leg[i + 1], direction_between(cell, leg[i + 1])
+
+
+def distance_to_go_cm(mission: Mission, offset_cm: tuple[float, float], direction: str) -> float:
+    """How far the robot is from the centre of the next cell in ``direction``, given its offset."""
+    d_row, d_col = DIRECTIONS[direction]
+    return mission.cell_size_cm - (offset_cm[0] * d_row + offset_cm[1] * d_col)
+
+
+def is_blocked(mission: Mission, range_cm: float | None, to_go_cm: float) -> bool:
+    """The way ahead is blocked when the reading is below the distance still to drive plus the margin.
+
+    Readings at or beyond ``obstacle_range_cm`` (untrusted, as in the paper) and no echo are clear; so
+    is a wall just beyond the next cell, which is what the distance-to-go rule is for.
+    """
+    b = mission.behaviour
+    if range_cm is None or range_cm >= b.obstacle_range_cm:
+        return False
+    return range_cm < to_go_cm + b.stop_margin_cm
+
+
+def mark_blocked(blocked: dict[Cell, float], cells: Iterable[Cell], until_s: float) -> dict[Cell, float]:
+    """A copy of ``blocked`` with ``cells`` avoided until ``until_s`` (never shortening an expiry)."""
+    out = dict(blocked)
+    for cell in cells:
+        out[cell] = max(until_s, out.get(cell, until_s))
+    return out
+
+
+def active_blocked(blocked: dict[Cell, float], now_s: float) -> list[Cell]:
+    """The run-time blocked cells whose expiry has not passed."""
+    return [cell for cell, until in blocked.items() if until > now_s]
+
+
+def signed_error_deg(target_deg: float, heading_deg: float) -> float:
+    """The shorter signed turn from ``heading`` to ``target`` (positive: turn right, clockwise)."""
+    return (target_deg - heading_deg + 180.0) % 360.0 - 180.0
+
+
+class Turner:
+    """Turns the robot in place toward a bearing by the shorter way, as AlignHeading and TryTurn do.
+
+    It halves the PWM each time the error changes sign (an overshoot past the band, which a slow tick
+    rate and a fast motor produce) and gives up when the compass stays unreadable too long.
+    """
+
+    MIN_PWM_FRACTION = 0.25
+
+    def __init__(self, mission: Mission, target_deg: float, now_s: float) -> None:
+        self.mission = mission
+        self.target_deg = target_deg
+        self.pwm = mission.behaviour.turn_pwm
+        self.last_error: float | None = None
+        self.unreadable_since: float | None = None
+        self.started_s = now_s
+
+    def step(self, heading_deg: float | None, now_s: float) -> tuple[str, str, float]:
+        """One tick: ``(state, action, error)`` with state 'aligned', 'turning', 'waiting' or 'lost'."""
+        b = self.mission.behaviour
+        if heading_deg is None:
+            self.unreadable_since = now_s if self.unreadable_since is None else self.unreadable_since
+            waited = now_s - self.unreadable_since
+            return ("lost" if waited >= b.compass_timeout_s else "waiting"), "stop", waited
+        self.unreadable_since = None
+        error = signed_error_deg(self.target_deg, heading_deg)
+        if abs(error) <= b.heading_tolerance_deg:
+            return "aligned", "stop", error
+        if self.last_error is not None and (error > 0) != (self.last_error > 0):
+            self.pwm = max(self.pwm / 2, b.turn_pwm * self.MIN_PWM_FRACTION)
+        self.last_error = error
+        return "turning", ("right" if error > 0 else "left"), error

@@ -1,0 +1,228 @@
+"""Getting from cell to cell: plan a leg, align to the next step's bearing, drive one cell, arrive."""
+
+from __future__ import annotations
+
+import py_trees
+from py_trees.common import Status
+
+from btnav import blackboard as bb
+from btnav.behaviours.base import (
+    MissionBehaviour,
+    Turner,
+    active_blocked,
+    distance_to_go_cm,
+    is_blocked,
+    next_step,
+)
+from btnav.mission import Mission
+from btnav.planning.astar import astar
+from btnav.planning.grid import DIRECTIONS, Cell
+
+
+def mean_ticks(ticks: tuple[int, int]) -> float:
+    return (ticks[0] + ticks[1]) / 2.0
+
+
+class PlanPath(MissionBehaviour):
+    """A* leg from ``/robot/cell`` to the target, avoiding static and unexpired run-time blocked cells.
+
+    Runs once per visit. When only run-time blockages cut the target off, the leg ignores them (they
+    are guesses that expire; the robot will meet what is really there); FAILURE only when the static
+    map leaves no way.
+    """
+
+    READS = (bb.CELL, bb.BLOCKED, bb.NOW_S, bb.REMAINING)
+    WRITES = (bb.LEG, bb.REMAINING)
+
+    def __init__(self, target: str, mission: Mission) -> None:
+        super().__init__(f"Plan path to {target}", mission)
+        self.target = target
+
+    def update(self) -> Status:
+        here: Cell = self.get(bb.CELL)
+        goal = self.mission.keypoints[self.target]
+        avoid = active_blocked(self.get(bb.BLOCKED), self.get(bb.NOW_S))
+        path = astar(self.mission.grid, here, goal, blocked=avoid) if avoid else None
+        path = path or astar(self.mission.grid, here, goal)
+        if path is None:
+            self.feedback_message = f"no way from {here} to {self.target} {goal}"
+            return Status.FAILURE
+        remaining = [n for n in self.get(bb.REMAINING) if n != self.target]
+        self.put(bb.REMAINING, [self.target, *remaining])
+        self.put(bb.LEG, path)
+        self.feedback_message = f"leg to {self.target}: {len(path) - 1} cells"
+        return Status.SUCCESS
+
+
+class AlignHeading(MissionBehaviour):
+    """Turn in place until the compass is within tolerance of the next step's measured bearing."""
+
+    READS = (bb.HEADING_DEG, bb.LEG, bb.CELL, bb.NOW_S)
+    WRITES = (bb.MOTION, bb.FACING, bb.FAULT)
+
+    def __init__(self, mission: Mission, name: str = "Align heading") -> None:
+        super().__init__(name, mission)
+        self.turner: Turner | None = None
+        self.direction = ""
+
+    def initialise(self) -> None:
+        self.turner = None
+
+    def update(self) -> Status:
+        step = next_step(self.get(bb.LEG), self.get(bb.CELL))
+        if step is None:
+            self.command("stop")
+            self.feedback_message = f"{self.get(bb.CELL)} is not on the leg, or the leg is done"
+            return Status.FAILURE
+        now = self.get(bb.NOW_S)
+        if self.turner is None or self.direction != step[1]:
+            self.direction = step[1]
+            self.turner = Turner(self.mission, self.mission.bearings.of(self.direction), now)
+        state, action, value = self.turner.step(self.get(bb.HEADING_DEG), now)
+        target = self.turner.target_deg
+        if state == "aligned":
+            self.command("stop")
+            self.put(bb.FACING, self.direction)
+            self.feedback_message = f"facing {self.direction} ({target:g}°, error {value:+.1f}°)"
+            return Status.SUCCESS
+        if state == "turning":
+            self.command(action, self.turner.pwm)
+            self.feedback_message = f"turning {action} to {self.direction} ({target:g}°): error {value:+.1f}°"
+            return Status.RUNNING
+        self.command("stop")
+        if state == "lost":
+            reason = f"compass unreadable for {value:.1f} s at {self.get(bb.CELL)}"
+            self.put(bb.FAULT, reason)
+            self.feedback_message = reason
+            return Status.FAILURE
+        self.feedback_message = f"compass unreadable: waiting {value:.1f} / {self.mission.behaviour.compass_timeout_s:g} s"
+        return Status.RUNNING
+
+
+class DriveOneCell(MissionBehaviour):
+    """Forward until the mean wheel ticks since the start reach one cell; FAILURE (stopped) when blocked.
+
+    The distance is measured from where the robot really is: ``/robot/offset_cm`` carries the overshoot
+    of the last cell and any distance driven before a stop, so errors do not pile up along a leg.
+    """
+
+    READS = (bb.TICKS, bb.RANGE_CM, bb.LEG, bb.CELL, bb.OFFSET_CM, bb.NOW_S)
+    WRITES = (bb.MOTION, bb.CELL, bb.OFFSET_CM, bb.FAULT)
+
+    def __init__(self, mission: Mission, name: str = "Drive one cell") -> None:
+        super().__init__(name, mission)
+        self.start_ticks = 0.0
+        self.last_ticks = 0.0
+        self.last_motion_s = 0.0
+        self.to_go_cm = 0.0
+        self.step: tuple[Cell, str] | None = None
+
+    def initialise(self) -> None:
+        self.start_ticks = self.last_ticks = mean_ticks(self.get(bb.TICKS))
+        self.last_motion_s = self.get(bb.NOW_S)
+        self.step = next_step(self.get(bb.LEG), self.get(bb.CELL))
+        if self.step is not None:
+            self.to_go_cm = distance_to_go_cm(self.mission, self.get(bb.OFFSET_CM), self.step[1])
+
+    def travelled_cm(self) -> float:
+        return (self.last_ticks - self.start_ticks) / self.mission.ticks_per_cell * self.mission.cell_size_cm
+
+    def update(self) -> Status:
+        if self.step is None:
+            self.command("stop")
+            self.feedback_message = f"{self.get(bb.CELL)} is not on the leg, or the leg is done"
+            return Status.FAILURE
+        cell, direction = self.step
+        now = self.get(bb.NOW_S)
+        ticks = mean_ticks(self.get(bb.TICKS))
+        if ticks != self.last_ticks:
+            self.last_ticks, self.last_motion_s = ticks, now
+        travelled = self.travelled_cm()
+        left = self.to_go_cm - travelled
+        if left <= 0:
+            self.command("stop")
+            self._moved(travelled - self.mission.cell_size_cm, direction)
+            self.put(bb.CELL, cell)
+            self.feedback_message = f"reached {cell}"
+            return Status.SUCCESS
+        reading = self.get(bb.RANGE_CM)
+        if is_blocked(self.mission, reading, left):
+            self.command("stop")
+            self._moved(travelled, direction)
+            self.start_ticks = self.last_ticks
+            self.feedback_message = f"blocked ahead of {self.get(bb.CELL)} facing {direction}: {reading:.0f} cm"
+            return Status.FAILURE
+        if now - self.last_motion_s >= self.mission.behaviour.encoder_timeout_s:
+            self.command("stop")
+            reason = f"encoders report no motion for {now - self.last_motion_s:.1f} s driving to {cell}"
+            self.put(bb.FAULT, reason)
+            self.feedback_message = reason
+            return Status.FAILURE
+        self.command("forward", self.mission.behaviour.forward_pwm)
+        self.feedback_message = f"driving {direction} to {cell}: {left:.0f} cm to go"
+        return Status.RUNNING
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID and self.step is not None and self.status == Status.RUNNING:
+            self._moved(self.travelled_cm(), self.step[1])  # pre-empted mid-cell: keep what was driven
+        super().terminate(new_status)
+
+    def _moved(self, along_cm: float, direction: str) -> None:
+        """Add ``along_cm`` in ``direction`` to the robot's offset from its cell's centre."""
+        d_row, d_col = DIRECTIONS[direction]
+        row, col = self.get(bb.OFFSET_CM)
+        self.put(bb.OFFSET_CM, (row + d_row * along_cm, col + d_col * along_cm))
+
+
+class FollowLeg(py_trees.decorators.Decorator):
+    """Repeat the step below until the robot is at the target; FAILURE when it fails or a fault ends it."""
+
+    def __init__(self, target: str, mission: Mission, child: py_trees.behaviour.Behaviour) -> None:
+        super().__init__(name=f"Follow leg to {target}", child=child)
+        self.goal = mission.keypoints[target]
+        self.board = self.attach_blackboard_client(name=self.name)
+        self.board.register_key(bb.CELL, access=py_trees.common.Access.READ)
+        self.board.register_key(bb.FAULT, access=py_trees.common.Access.READ)
+
+    def tick(self):  # type: ignore[no-untyped-def]
+        if self.board.get(bb.CELL) == self.goal:  # arrived: nothing to tick
+            if self.status == Status.RUNNING:
+                self.stop(Status.SUCCESS)
+            self.status = Status.SUCCESS
+            self.feedback_message = f"arrived at {self.goal}"
+            yield self
+            return
+        yield from super().tick()
+
+    def update(self) -> Status:
+        fault = self.board.get(bb.FAULT)
+        if fault:
+            self.feedback_message = fault
+            return Status.FAILURE
+        if self.board.get(bb.CELL) == self.goal:
+            self.feedback_message = f"arrived at {self.goal}"
+            return Status.SUCCESS
+        if self.decorated.status == Status.FAILURE:
+            tip = self.decorated.tip()
+            self.feedback_message = (tip.feedback_message if tip else "") or f"cannot go on to {self.goal}"
+            return Status.FAILURE
+        self.feedback_message = f"on the way to {self.goal}"
+        return Status.RUNNING
+
+
+class MarkVisited(MissionBehaviour):
+    """Record the target as visited: append it to ``/mission/visited`` and drop it from the remaining."""
+
+    READS = (bb.VISITED, bb.REMAINING, bb.NOW_S, bb.EVENTS)
+    WRITES = (bb.VISITED, bb.REMAINING, bb.EVENTS)
+
+    def __init__(self, target: str, mission: Mission) -> None:
+        super().__init__(f"Reached {target}", mission)
+        self.target = target
+
+    def update(self) -> Status:
+        self.put(bb.VISITED, [*self.get(bb.VISITED), self.target])
+        self.put(bb.REMAINING, [n for n in self.get(bb.REMAINING) if n != self.target])
+        self.put(bb.EVENTS, [*self.get(bb.EVENTS), (self.get(bb.NOW_S), "visited", self.target)])
+        self.feedback_message = f"visited {self.target}"
+        return Status.SUCCESS

@@ -1,0 +1,200 @@
+"""The tick loop: drivers -> blackboard -> tree -> blackboard -> motors, one trace line per tick.
+
+The runner is the only code that touches drivers. Time comes from the driver set's clock: the
+simulator's jumps (runs go as fast as the CPU allows), a Pi's is real. On every way out the motors
+are stopped first.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import py_trees
+from py_trees.common import Status
+
+from btnav import __version__
+from btnav import blackboard as bb
+from btnav.drivers.base import DriverError, DriverSet
+from btnav.mission import Mission
+from btnav.safety import Watchdog, sigterm_raises
+from btnav.trace import TraceWriter
+from btnav.trees.mission import create_mission_tree
+
+_STORE = py_trees.blackboard.Blackboard.storage
+
+
+@dataclass
+class RunResult:
+    """What a run did, as ``btnav run --json`` prints it."""
+
+    status: str = "failure"
+    reason: str = ""
+    visited: list[str] = field(default_factory=list)
+    ticks: int = 0
+    time_s: float = 0.0
+    cells_travelled: int = 0
+    replans: int = 0
+    obstacle_waits: int = 0
+    collisions: int = 0
+    final_cell: list[int] = field(default_factory=list)
+    sensor_faults: int = 0
+
+    def as_json(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass
+class TickView:
+    """What a progress display sees after each tick."""
+
+    tick: int
+    now_s: float
+    root: py_trees.behaviour.Behaviour
+    result: RunResult
+    total_visits: int
+
+
+class Runner:
+    """Runs one mission on one driver set; :meth:`run` returns when it succeeds, fails or is stopped."""
+
+    def __init__(
+        self,
+        mission: Mission,
+        drivers: DriverSet,
+        *,
+        hz: float = 20.0,
+        max_time_s: float | None = None,
+        trace: TraceWriter | None = None,
+        remaining: Sequence[str] | None = None,
+        on_tick: Callable[[TickView], None] | None = None,
+        watchdog: bool = False,
+    ) -> None:
+        self.mission = mission
+        self.drivers = drivers
+        self.period_s = 1.0 / hz
+        limit = mission.behaviour.mission_timeout_s
+        self.max_time_s = limit if max_time_s is None else min(max_time_s, limit)
+        self.trace = trace
+        self.on_tick = on_tick
+        self.watchdog = watchdog
+        self.result = RunResult()
+        bb.reset(mission)
+        self.root = create_mission_tree(mission, remaining)
+        self.root.setup_with_descendants()
+
+    def _read(self, read: Callable[[], Any]) -> Any:
+        try:
+            return read()
+        except DriverError:
+            self.result.sensor_faults += 1
+            return None
+
+    def run(self) -> RunResult:
+        """Tick until the tree finishes, the time limit passes, a collision happens or a signal stops it."""
+        d, result = self.drivers, self.result
+        guard = Watchdog(d.motors.stop, 3 * self.period_s) if self.watchdog else None
+        t0 = d.clock.now_s()
+        ticks = (0, 0)
+        zero = self._read(d.encoders.ticks)
+        base = zero if zero is not None else (0, 0)
+        reason = "interrupted"
+        try:
+            with sigterm_raises():
+                if guard is not None:
+                    guard.__enter__()
+                i = 0
+                while True:
+                    now = d.clock.now_s() - t0
+                    raw = self._read(d.encoders.ticks)
+                    if raw is not None:
+                        ticks = (raw[0] - base[0], raw[1] - base[1])
+                    _STORE[bb.NOW_S] = now
+                    _STORE[bb.HEADING_DEG] = heading = self._read(d.compass.heading_deg)
+                    _STORE[bb.RANGE_CM] = range_cm = self._read(d.rangefinder.range_cm)
+                    _STORE[bb.TICKS] = ticks
+                    cell = _STORE[bb.CELL]
+                    self.root.tick_once()
+                    motion = _STORE[bb.MOTION]
+                    d.motors.apply(motion)
+                    if guard is not None:
+                        guard.feed()
+                    if _STORE[bb.CELL] != cell:
+                        result.cells_travelled += 1
+                    i += 1
+                    result.ticks, result.time_s = i, now
+                    if self.trace is not None:
+                        self._trace_tick(i, now, heading, range_cm, ticks, motion)
+                    if self.on_tick is not None:
+                        self.on_tick(TickView(i, now, self.root, result, len(self.root.children)))
+                    if self.root.status == Status.SUCCESS:
+                        result.status, reason = "success", "every key point visited and home"
+                        break
+                    if self.root.status == Status.FAILURE:
+                        reason = self.root.feedback_message
+                        break
+                    if d.world is not None and d.world.collided:
+                        result.collisions = d.world.collisions
+                        reason = f"collision at {d.world.cell()}"
+                        break
+                    if now >= self.max_time_s:
+                        reason = f"out of time after {now:.1f} s (limit {self.max_time_s:g} s)"
+                        break
+                    d.clock.wait_until(t0 + i * self.period_s)
+        finally:
+            d.motors.stop()
+            if guard is not None:
+                guard.__exit__()
+            _STORE[bb.MOTION] = bb.STOP
+            result.reason = reason
+            self._collect()
+            if self.trace is not None:
+                self.trace.write({"type": "end", "cmd": str(bb.STOP), **result.as_json()})
+                self.trace.close()
+        return result
+
+    def _collect(self) -> None:
+        r = self.result
+        r.visited = list(_STORE[bb.VISITED])
+        r.final_cell = list(_STORE[bb.CELL])
+        kinds = [e[1] for e in _STORE[bb.EVENTS]]
+        r.replans, r.obstacle_waits = kinds.count("replan"), kinds.count("wait")
+        if self.drivers.world is not None:
+            r.collisions = self.drivers.world.collisions
+
+    def _trace_tick(self, i: int, now: float, heading: Any, range_cm: Any, ticks: Any, motion: bb.Motion) -> None:
+        tip = self.root.tip()
+        world = self.drivers.world
+        assert self.trace is not None
+        self.trace.write(
+            {
+                "type": "tick",
+                "i": i,
+                "t": now,
+                "cell": _STORE[bb.CELL],
+                "pose": world.pose() if world is not None else None,
+                "heading": heading,
+                "range": range_cm,
+                "ticks": ticks,
+                "cmd": str(motion),
+                "tip": tip.name if tip is not None else None,
+                "msg": tip.feedback_message if tip is not None else "",
+            }
+        )
+        if _STORE[bb.EVENTS] and _STORE[bb.EVENTS][-1][1] == "visited" and _STORE[bb.EVENTS][-1][0] == now:
+            self.trace.flush()
+
+
+def trace_header(mission: Mission, scenario: str | None, seed: int, hz: float, driver: str) -> dict[str, Any]:
+    """The first line of a trace: enough to know what ran, and to replay it."""
+    return {
+        "mission": mission.path,
+        "mission_name": mission.name,
+        "digest": mission.digest,
+        "scenario": scenario,
+        "seed": seed,
+        "hz": hz,
+        "driver": driver,
+        "version": __version__,
+    }

@@ -1,0 +1,121 @@
+"""ObstacleWait, TryRight / TryLeft / TryBack, Replan, RetryUntilTimeout, tick by tick."""
+
+from __future__ import annotations
+
+from py_trees.common import Status
+
+from btnav import blackboard as bb
+from btnav.behaviours import ObstacleWait, Replan, RetryUntilTimeout, TryBack, TryLeft, TryRight
+from tests.behaviours.conftest import corridor_mission, tick
+
+
+def set_leg(*cells: tuple[int, int]) -> None:
+    bb.put(bb.LEG, list(cells))
+    bb.put(bb.CELL, cells[0])
+
+
+def test_wait_that_clears(mission):
+    """Stopped and RUNNING while blocked, SUCCESS once the reading clears."""
+    set_leg((0, 0), (0, 1))
+    wait = ObstacleWait(mission)
+    assert tick(wait, range_cm=40.0, now_s=0.0) == Status.RUNNING
+    assert bb.get(bb.MOTION) == bb.STOP
+    assert tick(wait, range_cm=40.0, now_s=3.0) == Status.RUNNING
+    assert "waiting 3.0 / 5 s" in wait.feedback_message
+    assert tick(wait, range_cm=None, now_s=3.5) == Status.SUCCESS
+
+
+def test_wait_that_times_out(mission):
+    """Still blocked after obstacle_wait_s: FAILURE."""
+    set_leg((0, 0), (0, 1))
+    wait = ObstacleWait(mission)
+    assert tick(wait, range_cm=40.0, now_s=10.0) == Status.RUNNING
+    assert tick(wait, range_cm=40.0, now_s=14.9) == Status.RUNNING
+    assert tick(wait, range_cm=40.0, now_s=15.0) == Status.FAILURE
+
+
+def test_try_right_turns_and_finds_the_way_clear():
+    """Blocked facing forward, TryRight turns to the right bearing and succeeds when that way is clear."""
+    m = corridor_mission(["...", "...", "..."], home=(2, 1), top=(0, 1))
+    bb.reset(m)
+    set_leg((1, 1), (0, 1))  # blocked step: forward
+    right = TryRight(m)
+    assert tick(right, heading_deg=350.0, range_cm=30.0, now_s=0.0) == Status.RUNNING
+    assert bb.get(bb.MOTION).action == "right"
+    assert tick(right, heading_deg=81.0, range_cm=None, now_s=1.0) == Status.SUCCESS
+    assert bb.get(bb.FACING) == "right"
+
+
+def test_try_right_blocked_marks_the_cell():
+    """A way the sensor sees blocked is remembered in /mission/blocked until now + blocked_ttl_s."""
+    m = corridor_mission(["...", "...", "..."], home=(2, 1), top=(0, 1))
+    bb.reset(m)
+    set_leg((1, 1), (0, 1))
+    right = TryRight(m)
+    assert tick(right, heading_deg=80.0, range_cm=20.0, now_s=5.0) == Status.FAILURE
+    assert bb.get(bb.BLOCKED) == {(1, 2): 65.0}
+
+
+def test_try_into_a_wall_fails_without_turning():
+    """A way into a static obstacle or off the map fails at once, with the motors stopped."""
+    m = corridor_mission(["...", "..#", "..."], home=(2, 1), top=(0, 1))
+    bb.reset(m)
+    set_leg((1, 1), (0, 1))
+    assert tick(TryRight(m), heading_deg=350.0, now_s=0.0) == Status.FAILURE  # (1, 2) is a wall
+    assert bb.get(bb.MOTION) == bb.STOP
+    set_leg((1, 0), (0, 0))
+    assert tick(TryLeft(m), heading_deg=350.0) == Status.FAILURE  # (1, -1) is off the map
+
+
+def test_try_directions_are_relative_to_the_blocked_way():
+    """Blocked facing right: right is backward, left is forward, back is left."""
+    m = corridor_mission(["...", "...", "..."], home=(2, 1), top=(0, 1))
+    bb.reset(m)
+    set_leg((1, 1), (1, 2))  # blocked step: right
+    for behaviour, bearing, facing in ((TryRight(m), 170.0, "backward"), (TryLeft(m), 350.0, "forward"),
+                                       (TryBack(m), 260.0, "left")):
+        assert tick(behaviour, heading_deg=bearing, range_cm=None, now_s=0.0) == Status.SUCCESS
+        assert bb.get(bb.FACING) == facing
+
+
+def test_replan_routes_around_the_blocked_cell(mission):
+    """Replan marks the cell ahead and writes a leg around it to the next key point."""
+    set_leg((0, 1), (0, 2), (0, 3), (0, 4), (0, 5))
+    bb.put(bb.REMAINING, ["far", "home"])
+    replan = Replan(mission)
+    assert tick(replan, now_s=7.0) == Status.SUCCESS
+    assert bb.get(bb.BLOCKED) == {(0, 2): 67.0}
+    leg = bb.get(bb.LEG)
+    assert leg[0] == (0, 1) and leg[-1] == (0, 5) and (0, 2) not in leg
+    assert bb.get(bb.REMAINING) == ["far", "home"]
+
+
+def test_replan_names_what_became_unreachable():
+    """When the blockage cuts a key point off, Replan fails naming it."""
+    m = corridor_mission(["....", "###.", "...."], home=(0, 0), shop=(2, 0))
+    bb.reset(m)
+    set_leg((0, 2), (0, 3), (1, 3))
+    bb.put(bb.REMAINING, ["shop", "home"])
+    replan = Replan(m)
+    assert tick(replan, now_s=0.0) == Status.FAILURE
+    assert "shop" in replan.feedback_message
+
+
+def test_replan_reorders_the_remaining_visits():
+    """A blockage that makes another key point nearer first puts it first."""
+    m = corridor_mission(["......", ".####.", "......"], home=(0, 0), a=(0, 5), b=(2, 0))
+    bb.reset(m)
+    set_leg((0, 1), (0, 2), (0, 3), (0, 4), (0, 5))
+    bb.put(bb.REMAINING, ["a", "b", "home"])
+    assert tick(Replan(m), now_s=0.0) == Status.SUCCESS
+    assert bb.get(bb.REMAINING) == ["b", "a", "home"]
+    assert bb.get(bb.LEG)[-1] == (2, 0)
+
+
+def test_retry_until_timeout(mission):
+    """Every way blocked: stopped, SUCCESS (retry) before the mission timeout, FAILURE naming the cell after."""
+    bb.put(bb.CELL, (0, 3))
+    retry = RetryUntilTimeout(mission)
+    assert tick(retry, now_s=100.0) == Status.SUCCESS
+    assert tick(retry, now_s=1800.0) == Status.FAILURE
+    assert "(0, 3)" in retry.feedback_message and bb.get(bb.MOTION) == bb.STOP

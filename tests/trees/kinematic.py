@@ -1,0 +1,91 @@
+"""A tiny kinematic robot for whole-tree tests: it plays the runner's part, one tick at a time.
+
+It turns 9° per tick at turn_pwm, drives 12 cm per tick at forward_pwm, and its ultrasonic sees the
+nearest wall or scripted obstacle straight ahead. Nothing here is clever; it only closes the loop.
+"""
+
+from __future__ import annotations
+
+import math
+
+from btnav import blackboard as bb
+from btnav.mission import Mission
+from btnav.planning.grid import CLOCKWISE, DIRECTIONS, Cell
+
+DT_S = 0.1
+
+
+class KinematicRobot:
+    def __init__(self, mission: Mission, obstacles: dict[Cell, tuple[float, float]] | None = None) -> None:
+        self.m = mission
+        self.obstacles = obstacles or {}  # cell -> (from_s, to_s)
+        r, c = mission.start_cell
+        self.y = (r + 0.5) * mission.cell_size_cm
+        self.x = (c + 0.5) * mission.cell_size_cm
+        self.theta = 90.0 * CLOCKWISE.index(mission.start_facing)
+        self.ticks = 0.0
+        self.t = 0.0
+        self.collided = False
+
+    def blocked(self, cell: Cell) -> bool:
+        span = self.obstacles.get(cell)
+        return not self.m.grid.is_free(cell) or (span is not None and span[0] <= self.t < span[1])
+
+    def cell(self) -> Cell:
+        return (int(self.y // self.m.cell_size_cm), int(self.x // self.m.cell_size_cm))
+
+    def heading_deg(self) -> float:
+        """True map heading mapped through the mission's bearings, piecewise linear."""
+        i = int(self.theta // 90) % 4
+        frac = (self.theta % 90) / 90
+        a = self.m.bearings.of(CLOCKWISE[i])
+        gap = (self.m.bearings.of(CLOCKWISE[(i + 1) % 4]) - a) % 360
+        return (a + frac * gap) % 360
+
+    def range_cm(self) -> float | None:
+        """Distance to the first blocked cell straight ahead, when facing within 10° of a map direction."""
+        k = round(self.theta / 90) % 4
+        if abs((self.theta - 90 * k + 180) % 360 - 180) > 10:
+            return None
+        d_row, d_col = DIRECTIONS[CLOCKWISE[k]]
+        size = self.m.cell_size_cm
+        cell = self.cell()
+        for n in range(1, 8):
+            probe = (cell[0] + n * d_row, cell[1] + n * d_col)
+            if self.blocked(probe):
+                centre_y, centre_x = (probe[0] + 0.5) * size, (probe[1] + 0.5) * size
+                return abs((centre_y - self.y) * d_row + (centre_x - self.x) * d_col) - size / 2
+        return None
+
+    def write_sensors(self) -> None:
+        bb.put(bb.NOW_S, self.t)
+        bb.put(bb.HEADING_DEG, self.heading_deg())
+        bb.put(bb.RANGE_CM, self.range_cm())
+        bb.put(bb.TICKS, (int(self.ticks), int(self.ticks)))
+
+    def act(self) -> None:
+        motion: bb.Motion = bb.get(bb.MOTION)
+        b = self.m.behaviour
+        if motion.action in ("left", "right"):
+            self.theta = (self.theta + (9.0 if motion.action == "right" else -9.0) * motion.pwm / b.turn_pwm) % 360
+        elif motion.action == "forward":
+            step = 12.0 * motion.pwm / b.forward_pwm
+            self.y -= step * math.cos(math.radians(self.theta))
+            self.x += step * math.sin(math.radians(self.theta))
+            self.ticks += step / self.m.cell_size_cm * self.m.ticks_per_cell
+            if self.blocked(self.cell()):
+                self.collided = True
+        self.t += DT_S
+
+    def run(self, root, max_ticks: int = 5000) -> int:
+        """Tick until the root finishes; returns the ticks taken."""
+        from py_trees.common import Status
+
+        for i in range(max_ticks):
+            self.write_sensors()
+            root.tick_once()
+            self.act()
+            assert not self.collided, f"collision at {self.cell()}"
+            if root.status in (Status.SUCCESS, Status.FAILURE):
+                return i
+        raise AssertionError(f"not finished in {max_ticks} ticks: {root.tip().feedback_message}")
