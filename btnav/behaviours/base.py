@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 
 import py_trees
@@ -9,7 +10,9 @@ from py_trees.common import Access
 
 from btnav import blackboard as bb
 from btnav.mission import Mission
-from btnav.planning.grid import DIRECTIONS, Cell, direction_between
+from btnav.planning.grid import DIRECTIONS, Cell, direction_between, turn
+
+MAX_STEER_DEG = 12.0
 
 
 class MissionBehaviour(py_trees.behaviour.Behaviour):
@@ -51,6 +54,17 @@ def next_step(leg: list[Cell], cell: Cell) -> tuple[Cell, str] | None:
     if i + 1 >= len(leg):
         return None
     return leg[i + 1], direction_between(cell, leg[i + 1])
+
+
+def steer_deg(mission: Mission, offset_cm: tuple[float, float], direction: str) -> float:
+    """A small heading correction that brings the robot back to the centre line of its cells.
+
+    Sideways error (from driving a degree or two off the bearing, which the tolerance allows) would
+    otherwise pile up cell after cell; aiming at a point one cell ahead on the centre line removes it.
+    """
+    r_row, r_col = DIRECTIONS[turn(direction, 1)]
+    lateral = offset_cm[0] * r_row + offset_cm[1] * r_col
+    return max(-MAX_STEER_DEG, min(MAX_STEER_DEG, -math.degrees(math.atan2(lateral, mission.cell_size_cm))))
 
 
 def distance_to_go_cm(mission: Mission, offset_cm: tuple[float, float], direction: str) -> float:

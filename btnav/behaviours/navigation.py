@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import py_trees
 from py_trees.common import Status
 
@@ -13,10 +15,12 @@ from btnav.behaviours.base import (
     distance_to_go_cm,
     is_blocked,
     next_step,
+    signed_error_deg,
+    steer_deg,
 )
 from btnav.mission import Mission
 from btnav.planning.astar import astar
-from btnav.planning.grid import DIRECTIONS, Cell
+from btnav.planning.grid import DIRECTIONS, Cell, turn
 
 
 def mean_ticks(ticks: tuple[int, int]) -> float:
@@ -57,7 +61,7 @@ class PlanPath(MissionBehaviour):
 class AlignHeading(MissionBehaviour):
     """Turn in place until the compass is within tolerance of the next step's measured bearing."""
 
-    READS = (bb.HEADING_DEG, bb.LEG, bb.CELL, bb.NOW_S)
+    READS = (bb.HEADING_DEG, bb.LEG, bb.CELL, bb.NOW_S, bb.OFFSET_CM)
     WRITES = (bb.MOTION, bb.FACING, bb.FAULT)
 
     def __init__(self, mission: Mission, name: str = "Align heading") -> None:
@@ -77,7 +81,8 @@ class AlignHeading(MissionBehaviour):
         now = self.get(bb.NOW_S)
         if self.turner is None or self.direction != step[1]:
             self.direction = step[1]
-            self.turner = Turner(self.mission, self.mission.bearings.of(self.direction), now)
+            target = self.mission.bearings.of(self.direction) + steer_deg(self.mission, self.get(bb.OFFSET_CM), self.direction)
+            self.turner = Turner(self.mission, target % 360.0, now)
         state, action, value = self.turner.step(self.get(bb.HEADING_DEG), now)
         target = self.turner.target_deg
         if state == "aligned":
@@ -106,7 +111,7 @@ class DriveOneCell(MissionBehaviour):
     of the last cell and any distance driven before a stop, so errors do not pile up along a leg.
     """
 
-    READS = (bb.TICKS, bb.RANGE_CM, bb.LEG, bb.CELL, bb.OFFSET_CM, bb.NOW_S)
+    READS = (bb.TICKS, bb.RANGE_CM, bb.HEADING_DEG, bb.LEG, bb.CELL, bb.OFFSET_CM, bb.NOW_S)
     WRITES = (bb.MOTION, bb.CELL, bb.OFFSET_CM, bb.FAULT)
 
     def __init__(self, mission: Mission, name: str = "Drive one cell") -> None:
@@ -115,17 +120,27 @@ class DriveOneCell(MissionBehaviour):
         self.last_ticks = 0.0
         self.last_motion_s = 0.0
         self.to_go_cm = 0.0
+        self.along_cm = 0.0
         self.step: tuple[Cell, str] | None = None
 
     def initialise(self) -> None:
         self.start_ticks = self.last_ticks = mean_ticks(self.get(bb.TICKS))
         self.last_motion_s = self.get(bb.NOW_S)
+        self.along_cm = 0.0
         self.step = next_step(self.get(bb.LEG), self.get(bb.CELL))
         if self.step is not None:
             self.to_go_cm = distance_to_go_cm(self.mission, self.get(bb.OFFSET_CM), self.step[1])
 
-    def travelled_cm(self) -> float:
-        return (self.last_ticks - self.start_ticks) / self.mission.ticks_per_cell * self.mission.cell_size_cm
+    def _odometry(self, ticks: float, direction: str) -> None:
+        """Dead-reckon the ticks since the last update along the compass heading into the offset."""
+        ds = (ticks - self.last_ticks) / self.mission.ticks_per_cell * self.mission.cell_size_cm
+        heading = self.get(bb.HEADING_DEG)
+        skew = 0.0 if heading is None else -signed_error_deg(self.mission.bearings.of(direction), heading)
+        along, lateral = ds * math.cos(math.radians(skew)), ds * math.sin(math.radians(skew))
+        self.along_cm += along
+        (f_row, f_col), (r_row, r_col) = DIRECTIONS[direction], DIRECTIONS[turn(direction, 1)]
+        row, col = self.get(bb.OFFSET_CM)
+        self.put(bb.OFFSET_CM, (row + f_row * along + r_row * lateral, col + f_col * along + r_col * lateral))
 
     def update(self) -> Status:
         if self.step is None:
@@ -136,20 +151,18 @@ class DriveOneCell(MissionBehaviour):
         now = self.get(bb.NOW_S)
         ticks = mean_ticks(self.get(bb.TICKS))
         if ticks != self.last_ticks:
+            self._odometry(ticks, direction)
             self.last_ticks, self.last_motion_s = ticks, now
-        travelled = self.travelled_cm()
-        left = self.to_go_cm - travelled
+        left = self.to_go_cm - self.along_cm
         if left <= 0:
             self.command("stop")
-            self._moved(travelled - self.mission.cell_size_cm, direction)
+            self._moved(-self.mission.cell_size_cm, direction)  # measured from the new cell's centre
             self.put(bb.CELL, cell)
             self.feedback_message = f"reached {cell}"
             return Status.SUCCESS
         reading = self.get(bb.RANGE_CM)
         if is_blocked(self.mission, reading, left):
             self.command("stop")
-            self._moved(travelled, direction)
-            self.start_ticks = self.last_ticks
             self.feedback_message = f"blocked ahead of {self.get(bb.CELL)} facing {direction}: {reading:.0f} cm"
             return Status.FAILURE
         if now - self.last_motion_s >= self.mission.behaviour.encoder_timeout_s:
@@ -161,11 +174,6 @@ class DriveOneCell(MissionBehaviour):
         self.command("forward", self.mission.behaviour.forward_pwm)
         self.feedback_message = f"driving {direction} to {cell}: {left:.0f} cm to go"
         return Status.RUNNING
-
-    def terminate(self, new_status: Status) -> None:
-        if new_status == Status.INVALID and self.step is not None and self.status == Status.RUNNING:
-            self._moved(self.travelled_cm(), self.step[1])  # pre-empted mid-cell: keep what was driven
-        super().terminate(new_status)
 
     def _moved(self, along_cm: float, direction: str) -> None:
         """Add ``along_cm`` in ``direction`` to the robot's offset from its cell's centre."""
