@@ -139,7 +139,7 @@ class Runner:
                         reason = f"collision at {d.world.cell()}"
                         break
                     if now >= self.max_time_s:
-                        reason = f"out of time after {now:.1f} s (limit {self.max_time_s:g} s)"
+                        reason = self._timeout_reason(now)
                         break
                     d.clock.wait_until(t0 + i * self.period_s)
         finally:
@@ -153,6 +153,12 @@ class Runner:
                 self.trace.write({"type": "end", "cmd": str(bb.STOP), **result.as_json()})
                 self.trace.close()
         return result
+
+    def _timeout_reason(self, now: float) -> str:
+        """Why the time ran out: the limit, where the robot was, and what it last could not reach."""
+        reason = f"out of time after {now:.1f} s (limit {self.max_time_s:g} s) at {_STORE[bb.CELL]}"
+        cut_off = [e[2] for e in _STORE[bb.EVENTS] if e[1] == "unreachable"]
+        return f"{reason}; could not reach {cut_off[-1]}" if cut_off else reason
 
     def _collect(self) -> None:
         r = self.result

@@ -169,6 +169,7 @@ class Replan(MissionBehaviour):
         )
         self.put(bb.EVENTS, [*self.get(bb.EVENTS), (now, "replan", ",".join(route.order))])
         if route.unreachable:
+            self.put(bb.EVENTS, [*self.get(bb.EVENTS), (now, "unreachable", ", ".join(route.unreachable))])
             cut = ahead[0] if ahead else here
             self.feedback_message = f"from {here} cannot reach {', '.join(route.unreachable)} with {cut} blocked"
             return Status.FAILURE

@@ -1,7 +1,7 @@
 """Wheel encoders on GPIO: single-channel slotted discs, or two-channel quadrature encoders.
 
 A single channel counts edges but cannot tell which way the wheel turns, so the sign comes from the
-motor command: :meth:`WheelEncoders.set_direction_from` takes the same :class:`~btnav.blackboard.Motion`
+motor command: :meth:`WheelEncoders.set_direction_from` takes the same :class:`~btnav.motion.Motion`
 the motors get (``GpioMotors(on_command=encoders.set_direction_from)``). ``left`` runs the left wheel
 backward and the right one forward, ``right`` the opposite, ``forward`` both forward, and ``stop`` keeps
 the last signs because a coasting wheel still turns the way it went. Quadrature encoders know their

@@ -13,8 +13,8 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
-from btnav.motion import STOP, Motion
 from btnav.errors import DriverError
+from btnav.motion import STOP, Motion
 
 __all__ = ["GpioMotors"]
 

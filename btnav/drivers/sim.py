@@ -50,9 +50,9 @@ import math
 
 import numpy as np
 
-from btnav.motion import STOP, Motion
 from btnav.drivers.base import DriverError, DriverSet
 from btnav.mission import Mission
+from btnav.motion import STOP, Motion
 from btnav.planning.grid import Cell, Grid
 from btnav.scenario import Fault, Obstacle, Scenario, SimRobotConfig
 

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Iterable
-from heapq import heappop, heappush
 
 import numpy as np
 
@@ -35,43 +35,62 @@ def astar(
     above_goal = t - goal_col  # first index of the goal's row
     below_goal = above_goal + width  # first index of the row after it
 
-    # A heap entry is one int: f, then (g_max - g) so larger g pops first, then index * 4 + move.
-    g_bits = len(closed).bit_length()
+    # f only ever grows by 0 (a step towards the goal) or 2 (a step away), so the open list is two buckets:
+    # this f and the next. An entry is one int, g above index * 4 + move. Taken last-in first-out from a
+    # bucket sorted by g, the entry with the largest g always comes first: the children of the entry just
+    # taken have a larger g than anything left. Without the tie-break a bucket is first-in first-out.
     low_bits = (len(closed) << 2).bit_length()
     low_mask = (1 << low_bits) - 1
-    one_g = (1 << low_bits) if tie_break else 0
-    two_f = 2 << (g_bits + low_bits)
-    h = abs(start[0] - goal[0]) + abs(start[1] - goal[1])
-    heap = [(((h << g_bits) | ((1 << g_bits) - 1)) << low_bits) | (s << 2)]
-    while heap:
-        key = heappop(heap)
-        low = key & low_mask
-        i = low >> 2
-        if closed[i]:
-            continue
-        closed[i] = 2 + (low & 3)
-        if i == t:
-            break
-        # A step towards the goal keeps f (h drops by 1), a step away adds 2.
-        keep = (key >> low_bits << low_bits) - one_g
-        away = keep + two_f
-        c = i % width
-        n = i - width
-        if not closed[n]:
-            heappush(heap, (keep if i >= below_goal else away) | (n << 2))
-        n = i - 1
-        if not closed[n]:
-            heappush(heap, (keep if c > goal_col else away) | (n << 2) | 1)
-        n = i + width
-        if not closed[n]:
-            heappush(heap, (keep if i < above_goal else away) | (n << 2) | 2)
-        n = i + 1
-        if not closed[n]:
-            heappush(heap, (keep if c < goal_col else away) | (n << 2) | 3)
-    else:
-        return None
+    bucket = deque([s << 2])
+    while bucket:
+        now = bucket.append
+        take = bucket.pop if tie_break else bucket.popleft
+        following: list[int] = []
+        later = following.append
+        while bucket:
+            entry = take()
+            i = (entry & low_mask) >> 2
+            if closed[i]:
+                continue
+            closed[i] = 2 + (entry & 3)
+            if i == t:
+                return _path(closed, width, s, t)
+            step = (entry | low_mask) + 1  # g + 1, index and move cleared
+            c = i % width
+            n = i - width
+            if not closed[n]:
+                if i >= below_goal:
+                    now(step | (n << 2))
+                else:
+                    later(step | (n << 2))
+            n = i - 1
+            if not closed[n]:
+                if c > goal_col:
+                    now(step | (n << 2) | 1)
+                else:
+                    later(step | (n << 2) | 1)
+            n = i + width
+            if not closed[n]:
+                if i < above_goal:
+                    now(step | (n << 2) | 2)
+                else:
+                    later(step | (n << 2) | 2)
+            n = i + 1
+            if not closed[n]:
+                if c < goal_col:
+                    now(step | (n << 2) | 3)
+                else:
+                    later(step | (n << 2) | 3)
+        if tie_break:
+            following.sort()
+        bucket = deque(following)
+    return None
+
+
+def _path(closed: bytearray, width: int, s: int, t: int) -> list[Cell]:
+    """The cells from flat index ``s`` to ``t``, walking back along the moves recorded in ``closed``."""
     back = (width, 1, -width, -1)  # from a cell to the cell it was reached from, by move
-    path = [goal]
+    path = [(t // width - 1, t % width - 1)]
     i = t
     while i != s:
         i += back[closed[i] - 2]

@@ -1,0 +1,151 @@
+"""End to end on the simulator: the same tree and runner a Pi uses, in a simulated world."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from btnav.drivers.sim import build_sim_drivers
+from btnav.mission import load_mission
+from btnav.planning.route import plan_route
+from btnav.runner import Runner, trace_header
+from btnav.scenario import load_scenario
+from btnav.trace import TraceWriter, read_trace
+from tests.conftest import MISSIONS, REPO
+
+CORRIDOR = """\
+name: detour
+map:
+  grid: |
+    ........
+    .######.
+    ........
+keypoints:
+  home: [0, 0]
+  goal: [0, 7]
+start: home
+start_facing: right
+bearings: {forward: 0, right: 90, backward: 180, left: 270}
+"""
+
+
+def run(mission_path: Path, scenario_text: str | None = None, seed: int = 0, trace: Path | None = None):
+    mission = load_mission(mission_path)
+    scenario = None
+    if scenario_text is not None:
+        path = mission_path.parent / "scenario.yaml"
+        path.write_text(scenario_text)
+        scenario = load_scenario(path, mission)
+    drivers = build_sim_drivers(mission, scenario, seed=seed)
+    writer = TraceWriter(trace, trace_header(mission, None, seed, 20.0, "sim")) if trace else None
+    try:
+        return mission, Runner(mission, drivers, trace=writer).run()
+    finally:
+        drivers.close()
+
+
+def test_clear_world_follows_the_plan(write_mission):
+    """A clear world: visits in the planned order, cells travelled equal the planned length, no collision."""
+    path = write_mission(CORRIDOR)
+    mission, result = run(path, "robot: {compass_noise_deg: 0, range_noise_cm: 0}\n")
+    route = plan_route(mission)
+    assert result.status == "success"
+    assert result.visited == list(route.order[1:])
+    assert result.cells_travelled == route.length
+    assert result.collisions == 0 and result.replans == 0
+
+
+def test_person_who_crosses_and_leaves(write_mission):
+    """A person crossing the corridor: the robot waits, does not replan, and succeeds."""
+    path = write_mission(CORRIDOR)
+    _, result = run(path, "obstacles:\n  - {cell: [0, 3], from_s: 0, to_s: 4}\n")
+    assert result.status == "success"
+    assert result.obstacle_waits >= 1 and result.replans == 0
+
+
+def test_person_who_stays_makes_a_detour(write_mission):
+    """Someone standing on the short way: wait, try, replan, take the detour, succeed."""
+    path = write_mission(CORRIDOR)
+    _, result = run(path, "obstacles:\n  - {cell: [0, 3], from_s: 0}\n")
+    assert result.status == "success", result.reason
+    assert result.replans >= 1 and result.collisions == 0
+    assert result.visited == ["goal", "home"]
+
+
+def test_enclosed_keypoint_fails_naming_it(write_mission):
+    """A key point that the real world walls in: the mission fails with a reason naming the cell."""
+    path = write_mission(CORRIDOR.replace("start_facing: right\n", "start_facing: right\nbehaviour: {mission_timeout_s: 120}\n"))
+    scenario = "world:\n  grid: |\n    .....#..\n    .######.\n    .....#..\n"
+    _, result = run(path, scenario)
+    assert result.status == "failure"
+    assert "goal" in result.reason
+    assert result.collisions == 0
+
+
+def test_noise_and_dropouts(write_mission):
+    """Noisy compass and ultrasonic with dropouts: the mission still succeeds."""
+    path = write_mission(CORRIDOR)
+    _, result = run(path, "robot: {compass_noise_deg: 1.0, range_noise_cm: 3.0, range_dropout: 0.2}\n")
+    assert result.status == "success" and result.collisions == 0
+
+
+def test_same_seed_same_trace(write_mission, tmp_path):
+    """The same mission, scenario and seed give byte-identical traces."""
+    path = write_mission(CORRIDOR)
+    scenario = "robot: {compass_noise_deg: 1.0}\nobstacles:\n  - {walk: [[0, 2], [0, 3], [0, 4]], from_s: 1, step_s: 2}\n"
+    for name in ("a.jsonl", "b.jsonl"):
+        run(path, scenario, seed=4, trace=tmp_path / name)
+    assert (tmp_path / "a.jsonl").read_bytes() == (tmp_path / "b.jsonl").read_bytes()
+
+
+def test_dead_compass_fails_with_motors_stopped(write_mission, tmp_path):
+    """A compass dead longer than compass_timeout_s fails the mission with that reason; the last command is stop."""
+    path = write_mission(CORRIDOR)
+    _, result = run(path, "faults:\n  - {sensor: compass, kind: error, from_s: 1}\n", trace=tmp_path / "t.jsonl")
+    assert result.status == "failure" and "compass unreadable" in result.reason
+    trace = read_trace(tmp_path / "t.jsonl")
+    assert trace.end is not None and trace.end["cmd"] == "stop"
+
+
+def btnav(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "btnav", *args], capture_output=True, text=True, cwd=REPO)
+
+
+def test_run_json_and_exit_codes(tmp_path):
+    """`btnav run --json` reports the fields; exit 0 on success."""
+    out = btnav("run", "missions/paper.yaml", "--json", "--trace", str(tmp_path / "t.jsonl"))
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert data["status"] == "success" and data["visited"][-1] == "home"
+    for key in ("reason", "ticks", "time_s", "cells_travelled", "replans", "obstacle_waits", "collisions", "final_cell"):
+        assert key in data
+
+
+def test_replay_rebuilds_the_recorded_moment(tmp_path):
+    """`btnav replay` rebuilds the tree at a tick and its command matches the recorded one."""
+    trace = tmp_path / "t.jsonl"
+    assert btnav("run", "missions/paper.yaml", "--trace", str(trace)).returncode == 0
+    out = btnav("replay", str(trace), "--tick", "200")
+    assert out.returncode == 0, out.stderr
+    assert "(matches)" in out.stdout and "tick 200" in out.stdout
+
+
+@pytest.mark.parametrize("scenario", sorted((MISSIONS / "scenarios").glob("*.yaml")), ids=lambda p: p.name)
+def test_mall_scenarios_succeed(scenario):
+    """The shipped mall scenarios all end home without a collision."""
+    out = btnav("run", "missions/mall.yaml", "--scenario", str(scenario), "--json")
+    data = json.loads(out.stdout)
+    assert out.returncode == 0, data["reason"]
+    assert data["collisions"] == 0
+
+
+def test_bad_scenario_is_one_line(tmp_path):
+    """A malformed scenario exits 2 with file:line."""
+    bad = tmp_path / "s.yaml"
+    bad.write_text("obstacles:\n  - {cell: [99, 0]}\n")
+    out = btnav("run", "missions/paper.yaml", "--scenario", str(bad))
+    assert out.returncode == 2 and out.stderr.startswith(f"{bad}:2:")
