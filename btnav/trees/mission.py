@@ -90,6 +90,7 @@ class MissionSequence(py_trees.composites.Sequence):
     def __init__(self, mission: Mission, order: Sequence[str]) -> None:
         super().__init__(f"Mission {mission.name}", memory=True, children=[Visit(n, mission) for n in order])
         self.order = list(order)
+        self._followed: list[str] | None = None  # the /mission/remaining list last followed
         self.board = self.attach_blackboard_client(name=self.name)
         self.board.register_key(bb.REMAINING, access=Access.READ)
         self.board.register_key(bb.REMAINING, access=Access.WRITE)
@@ -103,14 +104,16 @@ class MissionSequence(py_trees.composites.Sequence):
         if self.status == Status.RUNNING:
             self._follow_remaining()
         yield from super().tick()
-        self.feedback_message = (
-            f"visited {len(self.board.get(bb.VISITED))} / {len(self.children)}"
-            if self.status != Status.FAILURE
-            else self._failure_reason()
-        )
+        if self.status == Status.FAILURE:
+            self.feedback_message = self._failure_reason()
+        elif self.current_child is not None:
+            self.feedback_message = self.current_child.name
 
     def _follow_remaining(self) -> None:
         remaining: list[str] = self.board.get(bb.REMAINING)
+        if remaining is self._followed:  # behaviours write a new list on every change: O(1) per tick
+            return
+        self._followed = remaining
         done = [c for c in self.children if c.status == Status.SUCCESS]
         pending = [c for c in self.children if c.status != Status.SUCCESS]
         rank = {name: i for i, name in enumerate(remaining)}

@@ -1,0 +1,9 @@
+"""Run every benchmark module in turn: python -m bench."""
+
+import importlib
+
+#: The benchmark modules; each has a main() that prints its tables.
+MODULES = ["bench.planning", "bench.ticks"]
+
+for name in MODULES:
+    importlib.import_module(name).main()
