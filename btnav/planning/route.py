@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -68,7 +68,7 @@ def plan_route(
     )
     baseline = solve_tour(dist, start=home, method="nearest")
     order = [*tour.order, home]
-    legs = _legs(mission.grid, (), [names[i] for i in order], [cells[i] for i in order], dist, order)
+    legs = _legs(mission.grid, names, cells, dist, order)
     return _route([names[i] for i in order], legs, tour, baseline.length, ())
 
 
@@ -93,10 +93,10 @@ def replan(
     points = dict(remaining)
     if home not in points:
         raise PlanningError(f"home {home!r} is not among the remaining key points {', '.join(map(repr, points))}")
-    blocked = tuple(blocked)
+    grid = grid.with_obstacles(blocked)
     names = list(points)
     cells = [here, *points.values()]
-    dist = distance_matrix(grid, cells, blocked)
+    dist = distance_matrix(grid, cells)
     if dist[0, 0] == UNREACHABLE:
         raise PlanningError(f"the robot's cell {here} is blocked or off the map; no route can start there")
     kept = [0, *(i + 1 for i in range(len(names)) if dist[0, i + 1] != UNREACHABLE)]
@@ -112,21 +112,18 @@ def replan(
     baseline = solve_tour(sub, start=0, method="nearest", end=end)
     order = [kept[i] for i in tour.order if i < len(kept)]
     labels = [HERE, *names]
-    legs = _legs(grid, blocked, [labels[i] for i in order], [cells[i] for i in order], dist, order)
+    legs = _legs(grid, labels, cells, dist, order)
     return _route([labels[i] for i in order[1:]], legs, tour, baseline.length, lost)
 
 
-def _legs(
-    grid: Grid, blocked: Sequence[Cell], names: list[str], cells: list[Cell], dist: np.ndarray, order: list[int]
-) -> tuple[Leg, ...]:
-    """The A* path of each consecutive pair, checked against the breadth-first distances."""
+def _legs(grid: Grid, names: list[str], cells: list[Cell], dist: np.ndarray, order: list[int]) -> tuple[Leg, ...]:
+    """The A* path of each consecutive pair of ``order`` (indices of names, cells and dist), checked against dist."""
     legs = []
-    for k in range(len(order) - 1):
-        path = astar(grid, cells[k], cells[k + 1], blocked)
-        steps = dist[order[k], order[k + 1]]
-        if path is None or len(path) - 1 != steps:
-            raise PlanningError(f"A* and the distance matrix disagree from {names[k]!r} to {names[k + 1]!r}")
-        legs.append(Leg(names[k], names[k + 1], tuple(path), int(steps)))
+    for a, b in zip(order, order[1:]):
+        path = astar(grid, cells[a], cells[b])
+        if path is None or len(path) - 1 != dist[a, b]:
+            raise PlanningError(f"A* and the distance matrix disagree from {names[a]!r} to {names[b]!r}")
+        legs.append(Leg(names[a], names[b], tuple(path), int(dist[a, b])))
     return tuple(legs)
 
 

@@ -127,9 +127,7 @@ def _held_karp(d: np.ndarray, start: int, end: int | None) -> list[int]:
     """
     n = len(d)
     if n > EXACT_MAX_POINTS:
-        raise PlanningError(
-            f"the exact solver takes at most {EXACT_MAX_POINTS} points, not {n}; use anneal (or auto)"
-        )
+        raise PlanningError(f"the exact solver takes at most {EXACT_MAX_POINTS} points, not {n}; use anneal (or auto)")
     last = start if end is None else end
     inner = [i for i in range(n) if i != start and i != last]
     m = len(inner)
@@ -140,7 +138,7 @@ def _held_karp(d: np.ndarray, start: int, end: int | None) -> list[int]:
     bits = 1 << np.arange(m)
     best = np.full((1 << m, m), np.inf)
     best[bits, np.arange(m)] = w[start, inner]
-    sizes = np.array([bin(s).count("1") for s in range(1 << m)])
+    sizes = ((np.arange(1 << m)[:, None] >> np.arange(m)) & 1).sum(axis=1)
     for size in range(2, m + 1):
         subsets = np.flatnonzero(sizes == size)
         before = subsets[:, None] ^ bits  # the subset without j, for every j
@@ -164,9 +162,7 @@ def _held_karp(d: np.ndarray, start: int, end: int | None) -> list[int]:
     return order if last == start else [*order, last]
 
 
-def _anneal(
-    d: np.ndarray, start: int, end: int | None, rng: random.Random, time_limit_s: float | None
-) -> list[int]:
+def _anneal(d: np.ndarray, start: int, end: int | None, rng: random.Random, time_limit_s: float | None) -> list[int]:
     """Simulated annealing over local optima (iterated local search), from the nearest-neighbour tour.
 
     Each step kicks the current tour with a random double bridge (two short segments swapped), descends
@@ -263,8 +259,12 @@ class _LocalSearch:
         after = rest[0] if rest else t[0]
         w = self.w
         self.cost += (
-            w[t[0]][second[0]] + w[second[-1]][first[0]] + w[first[-1]][after]
-            - w[t[0]][first[0]] - w[first[-1]][second[0]] - w[second[-1]][after]
+            w[t[0]][second[0]]
+            + w[second[-1]][first[0]]
+            + w[first[-1]][after]
+            - w[t[0]][first[0]]
+            - w[first[-1]][second[0]]
+            - w[second[-1]][after]
         )
         self.reset([t[0], *second, *first, *rest], self.cost)
         return [t[0], first[0], first[-1], second[0], second[-1], after]
