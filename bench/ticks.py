@@ -26,9 +26,15 @@ def open_mission(n_keypoints: int, size: int = 60, seed: int = 0) -> Mission:
     cells = rng.choice(size * size, size=n_keypoints, replace=False)
     keypoints = {f"k{i}": (int(c // size), int(c % size)) for i, c in enumerate(cells)}
     keypoints = {"home": keypoints.pop("k0"), **keypoints}
-    return Mission(name=f"open-{n_keypoints}", grid=Grid(np.zeros((size, size), dtype=bool)), cell_size_cm=60.96,
-                   keypoints=keypoints, start="home", start_facing="forward",
-                   bearings=Bearings(forward=0, right=90, backward=180, left=270))
+    return Mission(
+        name=f"open-{n_keypoints}",
+        grid=Grid(np.zeros((size, size), dtype=bool)),
+        cell_size_cm=60.96,
+        keypoints=keypoints,
+        start="home",
+        start_facing="forward",
+        bearings=Bearings(forward=0, right=90, backward=180, left=270),
+    )
 
 
 def tree_tick_us(mission: Mission, ticks: int = 3000) -> tuple[float, float]:
@@ -93,11 +99,18 @@ def main() -> None:
     for mission in (load_mission("missions/warehouse.yaml"), open_mission(5), open_mission(100)):
         us, sim_s, wall = whole_tick_us(mission)
         print(f"| {mission.name} | {us:.1f} | {sim_s:.0f} | {wall:.2f} | {sim_s / wall:.0f}x |")
-    child = subprocess.run([sys.executable, "-c", "import resource,subprocess,sys;"
-                            "subprocess.run([sys.executable,'-m','btnav','run','missions/warehouse.yaml'],"
-                            "stdout=subprocess.DEVNULL);"
-                            "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)"],
-                           capture_output=True, text=True)
+    child = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "import resource,subprocess,sys;"
+            "subprocess.run([sys.executable,'-m','btnav','run','missions/warehouse.yaml'],"
+            "stdout=subprocess.DEVNULL);"
+            "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)",
+        ],
+        capture_output=True,
+        text=True,
+    )
     print(f"\n`btnav run missions/warehouse.yaml` peak RSS: {int(child.stdout.strip()) / 1024:.0f} MB")
 
 

@@ -94,7 +94,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
     print(f"total {route.length} cells ({metres:.1f} m), {route.method}, {proof}")
     saved = route.baseline_length - route.length
     pct = 100 * saved / route.baseline_length if route.baseline_length else 0.0
-    print(f"nearest neighbour (the paper's 'without SA'): {route.baseline_length} cells; {saved} cells saved ({pct:.1f} %)")
+    print(
+        f"nearest neighbour (the paper's 'without SA'): {route.baseline_length} cells; "
+        f"{saved} cells saved ({pct:.1f} %)"
+    )
     return EXIT_OK
 
 
@@ -152,8 +155,15 @@ def cmd_run(args: argparse.Namespace) -> int:
         if args.trace:
             trace = TraceWriter(args.trace, trace_header(mission, args.scenario, args.seed, args.hz, args.driver))
         progress = None if args.json else Progress.for_terminal(sys.stderr, show_tree=args.show_tree)
-        runner = Runner(mission, drivers, hz=args.hz, max_time_s=args.max_time, trace=trace,
-                        on_tick=progress.update if progress else None, watchdog=args.driver != "sim")
+        runner = Runner(
+            mission,
+            drivers,
+            hz=args.hz,
+            max_time_s=args.max_time,
+            trace=trace,
+            on_tick=progress.update if progress else None,
+            watchdog=args.driver != "sim",
+        )
         result = runner.run()
         if progress:
             progress.finish()
@@ -240,34 +250,55 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
 
-    p = sub.add_parser("check", help="validate a mission file and summarise it",
-                       description="Validate MISSION and print one summary line; errors are one line "
-                       "PATH:LINE:COL: error: FIELD: message, exit 2.")
+    p = sub.add_parser(
+        "check",
+        help="validate a mission file and summarise it",
+        description="Validate MISSION and print one summary line; errors are one line "
+        "PATH:LINE:COL: error: FIELD: message, exit 2.",
+    )
     _mission_arg(p)
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=cmd_check)
 
-    p = sub.add_parser("plan", help="order the key points into the shortest tour and print it",
-                       description="Plan MISSION's tour: A* distances between key points, then the exact "
-                       "solver (small missions) or simulated annealing; compare with nearest neighbour.")
+    p = sub.add_parser(
+        "plan",
+        help="order the key points into the shortest tour and print it",
+        description="Plan MISSION's tour: A* distances between key points, then the exact "
+        "solver (small missions) or simulated annealing; compare with nearest neighbour.",
+    )
     _mission_arg(p)
-    p.add_argument("--method", choices=["auto", "exact", "anneal", "nearest"], help="tour solver (default: the mission's planner.tsp)")
+    p.add_argument(
+        "--method",
+        choices=["auto", "exact", "anneal", "nearest"],
+        help="tour solver (default: the mission's planner.tsp)",
+    )
     p.add_argument("--seed", type=int, help="annealing seed (default: the mission's planner.seed)")
     p.add_argument("--json", action="store_true", help="print the plan as JSON")
     p.set_defaults(func=cmd_plan)
 
-    p = sub.add_parser("tree", help="render the mission's behaviour tree",
-                       description="Render MISSION's behaviour tree as text, Graphviz dot, or an SVG/PNG "
-                       "picture (svg/png need Graphviz's dot program).")
+    p = sub.add_parser(
+        "tree",
+        help="render the mission's behaviour tree",
+        description="Render MISSION's behaviour tree as text, Graphviz dot, or an SVG/PNG "
+        "picture (svg/png need Graphviz's dot program).",
+    )
     _mission_arg(p)
-    p.add_argument("--format", choices=["ascii", "unicode", "dot", "svg", "png"], default="ascii", help="output format (default ascii)")
+    p.add_argument(
+        "--format",
+        choices=["ascii", "unicode", "dot", "svg", "png"],
+        default="ascii",
+        help="output format (default ascii)",
+    )
     p.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of standard output")
     p.add_argument("--blackboard", action="store_true", help="show the blackboard keys each behaviour reads and writes")
     p.set_defaults(func=cmd_tree)
 
-    p = sub.add_parser("run", help="run a mission on the simulator (default) or a robot",
-                       description="Run MISSION tick by tick and print a report. Exit 0 when every key point "
-                       "was visited and the robot is home, 1 when the mission failed (reason printed).")
+    p = sub.add_parser(
+        "run",
+        help="run a mission on the simulator (default) or a robot",
+        description="Run MISSION tick by tick and print a report. Exit 0 when every key point "
+        "was visited and the robot is home, 1 when the mission failed (reason printed).",
+    )
     _mission_arg(p)
     p.add_argument("--driver", default="sim", help="driver set: sim (default), pi, or an installed plugin")
     p.add_argument("--scenario", metavar="FILE", help="simulated world: obstacles, noise, faults (sim only)")
@@ -280,9 +311,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.set_defaults(func=cmd_run)
 
-    p = sub.add_parser("map", help="draw the map with key points, route and the path driven",
-                       description="Draw MISSION's map: obstacles, key points, with --route the planned tour, "
-                       "with --trace the cells actually driven. png/svg need matplotlib (extra 'plot').")
+    p = sub.add_parser(
+        "map",
+        help="draw the map with key points, route and the path driven",
+        description="Draw MISSION's map: obstacles, key points, with --route the planned tour, "
+        "with --trace the cells actually driven. png/svg need matplotlib (extra 'plot').",
+    )
     _mission_arg(p)
     p.add_argument("--route", action="store_true", help="draw the planned route")
     p.add_argument("--trace", metavar="FILE", help="draw the path driven in a trace")
@@ -290,18 +324,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of standard output")
     p.set_defaults(func=cmd_map)
 
-    p = sub.add_parser("replay", help="show the tree, sensors and map at one moment of a trace",
-                       description="Rebuild a run from its trace by feeding the recorded sensor readings to a "
-                       "fresh tree, and show the tree with statuses, the sensors and the map at that tick.")
+    p = sub.add_parser(
+        "replay",
+        help="show the tree, sensors and map at one moment of a trace",
+        description="Rebuild a run from its trace by feeding the recorded sensor readings to a "
+        "fresh tree, and show the tree with statuses, the sensors and the map at that tick.",
+    )
     p.add_argument("trace", metavar="TRACE", help="a trace written by btnav run --trace")
     when = p.add_mutually_exclusive_group()
     when.add_argument("--tick", type=int, metavar="N", help="the tick to show (default: the last)")
     when.add_argument("--time", type=float, metavar="S", help="the first tick at or after S seconds")
     p.set_defaults(func=cmd_replay)
 
-    p = sub.add_parser("schema", help="print the JSON Schema of mission files",
-                       description="Print the JSON Schema (draft 2020-12) of the mission format, for "
-                       "editors: save it and add '# yaml-language-server: $schema=FILE' to a mission.")
+    p = sub.add_parser(
+        "schema",
+        help="print the JSON Schema of mission files",
+        description="Print the JSON Schema (draft 2020-12) of the mission format, for "
+        "editors: save it and add '# yaml-language-server: $schema=FILE' to a mission.",
+    )
     p.set_defaults(func=cmd_schema)
     return parser
 

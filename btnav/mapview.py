@@ -36,9 +36,7 @@ def text_map(
     return "\n".join("".join(r) for r in rows) + f"\n{legend}\n"
 
 
-def picture(
-    mission: Mission, fmt: str, route: Sequence[Cell] = (), driven: Sequence[Cell] = ()
-) -> bytes:
+def picture(mission: Mission, fmt: str, route: Sequence[Cell] = (), driven: Sequence[Cell] = ()) -> bytes:
     """PNG or SVG in the paper's style: free cells black dots, obstacles blue dots, the route a line."""
     try:
         import matplotlib

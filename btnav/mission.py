@@ -73,7 +73,9 @@ class BehaviourConfig:
     turn_pwm: float = spec(0.3, doc="PWM duty cycle when turning in place", exclusive_minimum=0, maximum=1)
     compass_timeout_s: float = spec(2.0, doc="heading unreadable this long: the step fails", minimum=0)
     encoder_timeout_s: float = spec(
-        2.0, doc="driving forward with no encoder ticks this long: the mission fails (stuck wheels)", exclusive_minimum=0
+        2.0,
+        doc="driving forward with no encoder ticks this long: the mission fails (stuck wheels)",
+        exclusive_minimum=0,
     )
     blocked_ttl_s: float = spec(60.0, doc="a cell seen blocked at run time is avoided this long", minimum=0)
     mission_timeout_s: float = spec(

@@ -26,8 +26,9 @@ def replay(path: str, tick: int | None = None, time_s: float | None = None) -> s
         raise MissionError("the trace header names no mission file", file=path, line=1)
     mission = load_mission(mission_path)
     if mission.digest != trace.header.get("digest"):
-        raise MissionError(f"{mission_path} changed since this trace was recorded; replay needs the same mission",
-                           file=path, line=1)
+        raise MissionError(
+            f"{mission_path} changed since this trace was recorded; replay needs the same mission", file=path, line=1
+        )
     if time_s is not None:
         index = next((k for k, t in enumerate(trace.ticks) if t["t"] >= time_s), len(trace.ticks) - 1)
     else:

@@ -114,7 +114,9 @@ def _obstacle(doc: Document, node: yaml.Node, path: str, truth: Grid) -> Obstacl
     def number(key: str, default: float | None, positive: bool = False) -> float | None:
         if key not in entries:
             return default
-        value = convert(doc, float, entries[key][1], join(path, key), {"exclusive_minimum": 0} if positive else {"minimum": 0})
+        value = convert(
+            doc, float, entries[key][1], join(path, key), {"exclusive_minimum": 0} if positive else {"minimum": 0}
+        )
         return float(value)
 
     def cell(n: yaml.Node, where: str) -> Cell:
@@ -143,7 +145,9 @@ def _obstacle(doc: Document, node: yaml.Node, path: str, truth: Grid) -> Obstacl
     to_s = number("to_s", None)
     step_s = number("step_s", None, positive=True)
     if len(walk) > 1 and step_s is None:
-        raise doc.error("a walk of several cells needs step_s (seconds per cell)", node=node, field=join(path, "step_s"))
+        raise doc.error(
+            "a walk of several cells needs step_s (seconds per cell)", node=node, field=join(path, "step_s")
+        )
     if to_s is not None and to_s < from_s:
         raise doc.error("to_s must not be before from_s", node=entries["to_s"][1], field=join(path, "to_s"))
     return Obstacle(walk=walk, from_s=float(from_s), to_s=to_s, step_s=step_s)

@@ -28,15 +28,25 @@ def test_check_json():
     """`btnav check --json` gives the summary fields."""
     out = btnav("check", "missions/paper.yaml", "--json")
     data = json.loads(out.stdout)
-    assert data == {"name": "paper-figure", "rows": 10, "cols": 8, "free_cells": 66, "keypoints": 4,
-                    "ticks_per_cell": pytest.approx(59.765, abs=1e-3)}
+    assert data == {
+        "name": "paper-figure",
+        "rows": 10,
+        "cols": 8,
+        "free_cells": 66,
+        "keypoints": 4,
+        "ticks_per_cell": pytest.approx(59.765, abs=1e-3),
+    }
 
 
 def test_check_error_is_one_line_exit_2(tmp_path):
     """A bad mission prints PATH:LINE:COL: error: FIELD: message and exits 2, no traceback."""
     bad = tmp_path / "bad.yaml"
-    bad.write_text((MISSIONS / "paper.yaml").read_text().replace("forward_pwm", "x").replace(
-        "planner: {tsp: auto, seed: 7}", "planner: {tsp: auto, seed: 7, sed: 1}"))
+    bad.write_text(
+        (MISSIONS / "paper.yaml")
+        .read_text()
+        .replace("forward_pwm", "x")
+        .replace("planner: {tsp: auto, seed: 7}", "planner: {tsp: auto, seed: 7, sed: 1}")
+    )
     out = btnav("check", str(bad))
     assert out.returncode == 2
     assert out.stderr.count("\n") == 1 and "Traceback" not in out.stderr
@@ -69,7 +79,10 @@ def test_schema_validates_examples_and_is_committed():
     jsonschema.Draft202012Validator.check_schema(schema)
     for path in MISSIONS.glob("*.yaml"):
         jsonschema.validate(yaml.safe_load(path.read_text()), schema)
-    assert json.loads((MISSIONS / "mission.schema.json").read_text()) == schema, "run: btnav schema > missions/mission.schema.json"
+    assert json.loads((MISSIONS / "mission.schema.json").read_text()) == schema, (
+        "run: btnav schema > missions/mission.schema.json"
+    )
     with pytest.raises(jsonschema.ValidationError):
-        jsonschema.validate({"map": {"grid": "."}, "keypoints": {}, "start": "x", "bearings": {}, "behavior": {}},
-                            schema)
+        jsonschema.validate(
+            {"map": {"grid": "."}, "keypoints": {}, "start": "x", "bearings": {}, "behavior": {}}, schema
+        )

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -12,10 +14,14 @@ from tests.conftest import MISSIONS
 
 EXAMPLES = [p.read_text() for p in sorted(MISSIONS.glob("*.yaml")) if "file:" not in p.read_text()]
 
-scalars = st.one_of(st.none(), st.booleans(), st.integers(-10**6, 10**6), st.floats(allow_nan=True),
-                    st.text(max_size=12))
-documents = st.recursive(scalars, lambda inner: st.lists(inner, max_size=4)
-                         | st.dictionaries(st.text(max_size=10), inner, max_size=5), max_leaves=20)
+scalars = st.one_of(
+    st.none(), st.booleans(), st.integers(-(10**6), 10**6), st.floats(allow_nan=True), st.text(max_size=12)
+)
+documents = st.recursive(
+    scalars,
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=10), inner, max_size=5),
+    max_leaves=20,
+)
 
 
 def load_text(tmp_path_factory, text: str) -> None:
@@ -44,9 +50,9 @@ def test_mutated_example_missions(tmp_path_factory, base, data):
         op = data.draw(st.sampled_from(["delete", "replace", "insert", "cut"]))
         ch = data.draw(st.sampled_from(list(":-[]{},#.10 \n\t'\"!&*|>x9")))
         if op == "delete":
-            text = text[:i] + text[i + 1:]
+            text = text[:i] + text[i + 1 :]
         elif op == "replace":
-            text = text[:i] + ch + text[i + 1:]
+            text = text[:i] + ch + text[i + 1 :]
         elif op == "insert":
             text = text[:i] + ch + text[i:]
         else:
@@ -60,7 +66,5 @@ def test_random_bytes(tmp_path_factory, raw):
     """Random bytes are refused cleanly."""
     path = tmp_path_factory.mktemp("fuzz") / "m.yaml"
     path.write_bytes(raw)
-    try:
+    with contextlib.suppress(MissionError):
         load_mission(path)
-    except MissionError:
-        pass

@@ -78,7 +78,9 @@ def test_person_who_stays_makes_a_detour(write_mission):
 
 def test_enclosed_keypoint_fails_naming_it(write_mission):
     """A key point that the real world walls in: the mission fails with a reason naming the cell."""
-    path = write_mission(CORRIDOR.replace("start_facing: right\n", "start_facing: right\nbehaviour: {mission_timeout_s: 120}\n"))
+    path = write_mission(
+        CORRIDOR.replace("start_facing: right\n", "start_facing: right\nbehaviour: {mission_timeout_s: 120}\n")
+    )
     scenario = "world:\n  grid: |\n    .....#..\n    .######.\n    .....#..\n"
     _, result = run(path, scenario)
     assert result.status == "failure"
@@ -96,7 +98,9 @@ def test_noise_and_dropouts(write_mission):
 def test_same_seed_same_trace(write_mission, tmp_path):
     """The same mission, scenario and seed give byte-identical traces."""
     path = write_mission(CORRIDOR)
-    scenario = "robot: {compass_noise_deg: 1.0}\nobstacles:\n  - {walk: [[0, 2], [0, 3], [0, 4]], from_s: 1, step_s: 2}\n"
+    scenario = (
+        "robot: {compass_noise_deg: 1.0}\nobstacles:\n  - {walk: [[0, 2], [0, 3], [0, 4]], from_s: 1, step_s: 2}\n"
+    )
     for name in ("a.jsonl", "b.jsonl"):
         run(path, scenario, seed=4, trace=tmp_path / name)
     assert (tmp_path / "a.jsonl").read_bytes() == (tmp_path / "b.jsonl").read_bytes()
@@ -121,7 +125,16 @@ def test_run_json_and_exit_codes(tmp_path):
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
     assert data["status"] == "success" and data["visited"][-1] == "home"
-    for key in ("reason", "ticks", "time_s", "cells_travelled", "replans", "obstacle_waits", "collisions", "final_cell"):
+    for key in (
+        "reason",
+        "ticks",
+        "time_s",
+        "cells_travelled",
+        "replans",
+        "obstacle_waits",
+        "collisions",
+        "final_cell",
+    ):
         assert key in data
 
 

@@ -81,7 +81,9 @@ class AlignHeading(MissionBehaviour):
         now = self.get(bb.NOW_S)
         if self.turner is None or self.direction != step[1]:
             self.direction = step[1]
-            target = self.mission.bearings.of(self.direction) + steer_deg(self.mission, self.get(bb.OFFSET_CM), self.direction)
+            target = self.mission.bearings.of(self.direction) + steer_deg(
+                self.mission, self.get(bb.OFFSET_CM), self.direction
+            )
             self.turner = Turner(self.mission, target % 360.0, now)
         state, action, value = self.turner.step(self.get(bb.HEADING_DEG), now)
         target = self.turner.target_deg
@@ -100,7 +102,9 @@ class AlignHeading(MissionBehaviour):
             self.put(bb.FAULT, reason)
             self.feedback_message = reason
             return Status.FAILURE
-        self.feedback_message = f"compass unreadable: waiting {value:.1f} / {self.mission.behaviour.compass_timeout_s:g} s"
+        self.feedback_message = (
+            f"compass unreadable: waiting {value:.1f} / {self.mission.behaviour.compass_timeout_s:g} s"
+        )
         return Status.RUNNING
 
 

@@ -29,7 +29,9 @@ def blackboard_lines(root: py_trees.behaviour.Behaviour) -> list[str]:
     return list(dict.fromkeys(lines))
 
 
-def render(root: py_trees.behaviour.Behaviour, fmt: str, *, blackboard: bool = False, status: bool = False) -> str | bytes:
+def render(
+    root: py_trees.behaviour.Behaviour, fmt: str, *, blackboard: bool = False, status: bool = False
+) -> str | bytes:
     """The tree in ``fmt`` (one of FORMATS): text for ascii/unicode/dot, bytes for svg/png."""
     if fmt in ("ascii", "unicode"):
         draw = py_trees.display.ascii_tree if fmt == "ascii" else py_trees.display.unicode_tree

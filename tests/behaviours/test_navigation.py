@@ -62,8 +62,10 @@ def test_align_turns_the_shorter_way(mission):
     assert motion().action == "right"
 
 
-@pytest.mark.parametrize(("heading", "status"), [(352.0, Status.SUCCESS), (348.0, Status.SUCCESS),
-                                                  (352.1, Status.RUNNING), (347.9, Status.RUNNING)])
+@pytest.mark.parametrize(
+    ("heading", "status"),
+    [(352.0, Status.SUCCESS), (348.0, Status.SUCCESS), (352.1, Status.RUNNING), (347.9, Status.RUNNING)],
+)
 def test_align_tolerance_edges(mission, heading, status):
     """Within ±2° (inclusive) of the bearing succeeds; just outside keeps turning."""
     set_leg((1, 0), (0, 0))

@@ -72,8 +72,11 @@ def test_try_directions_are_relative_to_the_blocked_way():
     m = corridor_mission(["...", "...", "..."], home=(2, 1), top=(0, 1))
     bb.reset(m)
     set_leg((1, 1), (1, 2))  # blocked step: right
-    for behaviour, bearing, facing in ((TryRight(m), 170.0, "backward"), (TryLeft(m), 350.0, "forward"),
-                                       (TryBack(m), 260.0, "left")):
+    for behaviour, bearing, facing in (
+        (TryRight(m), 170.0, "backward"),
+        (TryLeft(m), 350.0, "forward"),
+        (TryBack(m), 260.0, "left"),
+    ):
         assert tick(behaviour, heading_deg=bearing, range_cm=None, now_s=0.0) == Status.SUCCESS
         assert bb.get(bb.FACING) == facing
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 from gpiozero.pins.mock import MockFactory, MockPin
 
-from btnav.motion import STOP, Motion
 from btnav.drivers.encoders import WheelEncoders
+from btnav.motion import STOP, Motion
 
 
 def pulse(pin: MockPin, count: int) -> None:

@@ -8,9 +8,9 @@ import pytest
 from gpiozero import GPIOPinInUse
 from gpiozero.pins.mock import MockFactory
 
-from btnav.motion import STOP, Motion
 from btnav.drivers.motors import GpioMotors
 from btnav.errors import DriverError
+from btnav.motion import STOP, Motion
 
 PINS = (5, 6, 13, 19)  # left forward, left backward, right forward, right backward
 

@@ -9,10 +9,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from btnav.motion import Motion
 from btnav.drivers.base import Clock, Compass, DriverError, DriverSet, Motors, Rangefinder, WheelEncoders
 from btnav.drivers.sim import SimWorld, build_sim_drivers
 from btnav.mission import Bearings, Mission, RobotConfig
+from btnav.motion import Motion
 from btnav.planning.grid import Grid
 from btnav.scenario import Fault, Obstacle, Scenario, SimRobotConfig
 

@@ -15,8 +15,15 @@ from tests.trees.kinematic import KinematicRobot
 
 
 def make_mission(rows: list[str], start: str = "home", **keypoints: tuple[int, int]) -> Mission:
-    return Mission(name="t", grid=Grid.from_rows(rows), cell_size_cm=60.0, keypoints=keypoints, start=start,
-                   start_facing="forward", bearings=Bearings(forward=352.0, right=83.5, backward=171.0, left=262.5))
+    return Mission(
+        name="t",
+        grid=Grid.from_rows(rows),
+        cell_size_cm=60.0,
+        keypoints=keypoints,
+        start=start,
+        start_facing="forward",
+        bearings=Bearings(forward=352.0, right=83.5, backward=171.0, left=262.5),
+    )
 
 
 @pytest.fixture(autouse=True)
@@ -36,8 +43,16 @@ def test_tree_shape_follows_the_tour():
     root = create_mission_tree(m)
     assert names(root)[-1] == "Visit home" and len(root.children) == 3
     text = py_trees.display.ascii_tree(root)
-    for part in ("Plan path to a", "Align heading", "Drive one cell", "Wait for obstacle", "Try right",
-                 "Try left", "Try back", "Replan"):
+    for part in (
+        "Plan path to a",
+        "Align heading",
+        "Drive one cell",
+        "Wait for obstacle",
+        "Try right",
+        "Try left",
+        "Try back",
+        "Replan",
+    ):
         assert part in text
 
 

@@ -52,7 +52,21 @@ def test_pictures_through_graphviz(tmp_path, fmt, magic):
 def test_without_graphviz_svg_says_how_to_install(tmp_path):
     """Without Graphviz on the PATH, svg exits 2 with the install line."""
     env = {"PATH": str(tmp_path), "PYTHONPATH": str(REPO)}
-    out = subprocess.run([sys.executable, "-m", "btnav", "tree", "missions/paper.yaml", "--format", "svg", "-o",
-                          str(tmp_path / "t.svg")], capture_output=True, cwd=REPO, env=env)
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "btnav",
+            "tree",
+            "missions/paper.yaml",
+            "--format",
+            "svg",
+            "-o",
+            str(tmp_path / "t.svg"),
+        ],
+        capture_output=True,
+        cwd=REPO,
+        env=env,
+    )
     assert out.returncode == 2
     assert b"apt-get install graphviz" in out.stderr and out.stderr.count(b"\n") == 1
