@@ -144,12 +144,18 @@ def cmd_run(args: argparse.Namespace) -> int:
     scenario = _load_scenario(args.scenario, mission)
     if args.driver != "sim" and scenario is not None:
         raise UsageError("--scenario describes a simulated world; it only goes with --driver sim")
-    options = {"scenario": scenario, "seed": args.seed} if args.driver == "sim" else {}
+    from btnav.state import default_state_path, load_state
+
+    state_path = args.state or default_state_path(mission, args.trace)
+    resume = load_state(state_path, mission) if args.resume else None
+    options: dict = {"scenario": scenario, "seed": args.seed} if args.driver == "sim" else {}
+    if resume is not None and args.driver == "sim":
+        options.update(start_cell=resume.cell, start_facing=resume.facing)
     drivers = build_drivers(args.driver, mission, **options)
-    if args.realtime and args.driver == "sim":
+    if (args.realtime or args.speed) and args.driver == "sim":
         from btnav.drivers.clock import PacedClock
 
-        drivers.clock = PacedClock(drivers.clock)
+        drivers.clock = PacedClock(drivers.clock, args.speed or 1.0)
     trace = None
     try:
         if args.trace:
@@ -163,6 +169,8 @@ def cmd_run(args: argparse.Namespace) -> int:
             trace=trace,
             on_tick=progress.update if progress else None,
             watchdog=args.driver != "sim",
+            state_path=state_path,
+            resume=resume,
         )
         result = runner.run()
         if progress:
@@ -305,9 +313,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="simulator seed: same seed, same trace (default 0)")
     p.add_argument("--hz", type=_positive_float, default=20.0, help="tick rate (default 20)")
     p.add_argument("--realtime", action="store_true", help="pace the simulator to the wall clock")
+    p.add_argument("--speed", type=_positive_float, metavar="X", help="pace the simulator at X times real time")
     p.add_argument("--max-time", type=_positive_float, metavar="S", help="stop after S seconds of mission time")
     p.add_argument("--trace", metavar="FILE", help="write a JSON Lines trace, one line per tick")
     p.add_argument("--show-tree", action="store_true", help="print the tree with statuses when its tip changes")
+    p.add_argument(
+        "--state",
+        metavar="FILE",
+        help="checkpoint file, written at every cell and key point (default: TRACE.state.json beside the trace, "
+        "else ~/.local/state/btnav/NAME-DIGEST.state.json)",
+    )
+    p.add_argument("--resume", action="store_true", help="continue from the checkpoint: no key point is visited twice")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.set_defaults(func=cmd_run)
 

@@ -7,8 +7,10 @@ are stopped first.
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 from typing import Any
 
 import py_trees
@@ -19,7 +21,8 @@ from btnav import blackboard as bb
 from btnav.drivers.base import DriverError, DriverSet
 from btnav.mission import Mission
 from btnav.safety import Watchdog, sigterm_raises
-from btnav.trace import TraceWriter
+from btnav.state import MissionState, save_state
+from btnav.trace import TraceWriteError, TraceWriter
 from btnav.trees.mission import create_mission_tree
 
 _STORE = py_trees.blackboard.Blackboard.storage
@@ -40,6 +43,7 @@ class RunResult:
     collisions: int = 0
     final_cell: list[int] = field(default_factory=list)
     sensor_faults: int = 0
+    resumed_visits: int = 0
 
     def as_json(self) -> dict[str, Any]:
         return asdict(self)
@@ -70,6 +74,8 @@ class Runner:
         remaining: Sequence[str] | None = None,
         on_tick: Callable[[TickView], None] | None = None,
         watchdog: bool = False,
+        state_path: str | Path | None = None,
+        resume: MissionState | None = None,
     ) -> None:
         self.mission = mission
         self.drivers = drivers
@@ -80,9 +86,38 @@ class Runner:
         self.on_tick = on_tick
         self.watchdog = watchdog
         self.result = RunResult()
+        self.state_path = state_path
+        self.elapsed_s = 0.0
         bb.reset(mission)
+        if resume is not None:
+            self.elapsed_s = resume.elapsed_s
+            remaining = resume.remaining
+            for key, value in ((bb.VISITED, list(resume.visited)), (bb.REMAINING, list(resume.remaining)),
+                               (bb.CELL, resume.cell), (bb.FACING, resume.facing), (bb.BLOCKED, dict(resume.blocked)),
+                               (bb.NOW_S, resume.elapsed_s)):
+                bb.put(key, value)
+            self.result.resumed_visits = len(resume.visited)
         self.root = create_mission_tree(mission, remaining)
         self.root.setup_with_descendants()
+
+    def checkpoint(self, now: float, done: bool = False) -> None:
+        """Save the progress (visited, cell, facing, blockages, what is left) to the state file, atomically."""
+        if self.state_path is None:
+            return
+        save_state(
+            self.state_path,
+            MissionState(
+                mission_digest=self.mission.digest,
+                mission_name=self.mission.name,
+                visited=list(_STORE[bb.VISITED]),
+                remaining=list(_STORE[bb.REMAINING]),
+                cell=_STORE[bb.CELL],
+                facing=_STORE[bb.FACING],
+                elapsed_s=now,
+                blocked=dict(_STORE[bb.BLOCKED]),
+                done=done,
+            ),
+        )
 
     def _read(self, read: Callable[[], Any]) -> Any:
         try:
@@ -95,11 +130,12 @@ class Runner:
         """Tick until the tree finishes, the time limit passes, a collision happens or a signal stops it."""
         d, result = self.drivers, self.result
         guard = Watchdog(d.motors.stop, 3 * self.period_s) if self.watchdog else None
-        t0 = d.clock.now_s()
+        t0 = d.clock.now_s() - self.elapsed_s  # mission time continues across a resume
         ticks = (0, 0)
         zero = self._read(d.encoders.ticks)
         base = zero if zero is not None else (0, 0)
         reason = "interrupted"
+        now = self.elapsed_s
         try:
             with sigterm_raises():
                 if guard is not None:
@@ -114,18 +150,27 @@ class Runner:
                     _STORE[bb.HEADING_DEG] = heading = self._read(d.compass.heading_deg)
                     _STORE[bb.RANGE_CM] = range_cm = self._read(d.rangefinder.range_cm)
                     _STORE[bb.TICKS] = ticks
-                    cell = _STORE[bb.CELL]
+                    cell, visits = _STORE[bb.CELL], len(_STORE[bb.VISITED])
                     self.root.tick_once()
                     motion = _STORE[bb.MOTION]
                     d.motors.apply(motion)
                     if guard is not None:
                         guard.feed()
-                    if _STORE[bb.CELL] != cell:
-                        result.cells_travelled += 1
                     i += 1
                     result.ticks, result.time_s = i, now
-                    if self.trace is not None:
-                        self._trace_tick(i, now, heading, range_cm, ticks, motion)
+                    moved = _STORE[bb.CELL] != cell
+                    if moved:
+                        result.cells_travelled += 1
+                    try:
+                        if self.trace is not None:
+                            self._trace_tick(i, now, heading, range_cm, ticks, motion)
+                            if len(_STORE[bb.VISITED]) != visits:
+                                self.trace.flush()
+                    except TraceWriteError as exc:
+                        reason = f"stopped: {exc}"
+                        break
+                    if moved or len(_STORE[bb.VISITED]) != visits:
+                        self.checkpoint(now)
                     if self.on_tick is not None:
                         self.on_tick(TickView(i, now, self.root, result, len(self.root.children)))
                     if self.root.status == Status.SUCCESS:
@@ -135,13 +180,12 @@ class Runner:
                         reason = self.root.feedback_message
                         break
                     if d.world is not None and d.world.collided:
-                        result.collisions = d.world.collisions
                         reason = f"collision at {d.world.cell()}"
                         break
                     if now >= self.max_time_s:
                         reason = self._timeout_reason(now)
                         break
-                    d.clock.wait_until(t0 + i * self.period_s)
+                    d.clock.wait_until(t0 + self.elapsed_s + i * self.period_s)
         finally:
             d.motors.stop()
             if guard is not None:
@@ -149,9 +193,11 @@ class Runner:
             _STORE[bb.MOTION] = bb.STOP
             result.reason = reason
             self._collect()
+            self.checkpoint(now, done=result.status == "success")
             if self.trace is not None:
-                self.trace.write({"type": "end", "cmd": str(bb.STOP), **result.as_json()})
-                self.trace.close()
+                with contextlib.suppress(TraceWriteError):  # already stopping; the reason says why
+                    self.trace.write({"type": "end", "cmd": str(bb.STOP), **result.as_json()})
+                    self.trace.close()
         return result
 
     def _timeout_reason(self, now: float) -> str:
@@ -188,8 +234,6 @@ class Runner:
                 "msg": tip.feedback_message if tip is not None else "",
             }
         )
-        if _STORE[bb.EVENTS] and _STORE[bb.EVENTS][-1][1] == "visited" and _STORE[bb.EVENTS][-1][0] == now:
-            self.trace.flush()
 
 
 def trace_header(mission: Mission, scenario: str | None, seed: int, hz: float, driver: str) -> dict[str, Any]:

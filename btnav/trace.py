@@ -20,7 +20,10 @@ class TraceWriteError(BtnavError, OSError):
 
 
 class TraceWriter:
-    """Writes trace lines to a file, buffered in memory and flushed at each key point and at the end."""
+    """Writes trace lines to a file, buffered in memory and flushed at each key point and at the end.
+
+    A write error raises :class:`TraceWriteError`; the runner then stops the robot and says why.
+    """
 
     def __init__(self, path: str | Path, header: dict[str, Any]) -> None:
         self.path = str(path)
@@ -32,8 +35,12 @@ class TraceWriter:
         self.write({"type": "header", **header})
         self.flush()
 
+    MAX_BUFFERED_LINES = 4096  # a long leg between key points still reaches the disk in bounded pieces
+
     def write(self, record: dict[str, Any]) -> None:
         self._lines.append(json.dumps(record, separators=(",", ":")))
+        if len(self._lines) >= self.MAX_BUFFERED_LINES:
+            self.flush()
 
     def flush(self) -> None:
         if not self._lines:

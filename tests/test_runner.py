@@ -162,3 +162,26 @@ def test_bad_scenario_is_one_line(tmp_path):
     bad.write_text("obstacles:\n  - {cell: [99, 0]}\n")
     out = btnav("run", "missions/paper.yaml", "--scenario", str(bad))
     assert out.returncode == 2 and out.stderr.startswith(f"{bad}:2:")
+
+
+def test_trace_write_error_mid_run_stops_the_robot(write_mission, tmp_path):
+    """A trace write that fails mid-run (disk full) stops the robot and says so in the reason."""
+    import errno
+
+    mission = load_mission(write_mission(CORRIDOR))
+    drivers = build_sim_drivers(mission)
+    writer = TraceWriter(tmp_path / "t.jsonl", trace_header(mission, None, 0, 20.0, "sim"))
+
+    class FullDisk:
+        def write(self, text: str) -> int:
+            raise OSError(errno.ENOSPC, "No space left on device")
+
+        def flush(self) -> None: ...
+
+        def close(self) -> None: ...
+
+    writer._file = FullDisk()  # type: ignore[assignment]
+    writer.MAX_BUFFERED_LINES = 50  # type: ignore[misc]
+    result = Runner(mission, drivers, trace=writer).run()
+    assert result.status == "failure" and "No space left" in result.reason
+    assert drivers.world.motion.action == "stop"

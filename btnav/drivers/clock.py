@@ -33,10 +33,11 @@ class RealClock:
 
 
 class PacedClock:
-    """A simulated clock held to the wall clock: ``btnav run --realtime`` on the simulator."""
+    """A simulated clock held to the wall clock, ``speed`` times faster: ``btnav run --realtime`` / ``--speed``."""
 
-    def __init__(self, inner: Clock) -> None:
+    def __init__(self, inner: Clock, speed: float = 1.0) -> None:
         self.inner = inner
+        self.speed = speed
         self.wall = RealClock()
         self.offset_s = inner.now_s()
 
@@ -45,4 +46,4 @@ class PacedClock:
 
     def wait_until(self, t_s: float) -> None:
         self.inner.wait_until(t_s)
-        self.wall.wait_until(t_s - self.offset_s)
+        self.wall.wait_until((t_s - self.offset_s) / self.speed)
