@@ -90,6 +90,9 @@ class RobotConfig:
     wheel_circumference_cm: float = spec(20.4, doc="circumference of the encoder wheels", exclusive_minimum=0)
     encoder_counts_per_rev: int = spec(20, doc="slots (or counts) per wheel revolution", exclusive_minimum=0)
     edges: Literal["rising", "both"] = spec("rising", doc="count rising edges only, or both edges (twice the ticks)")
+    ultrasonic_cone_deg: float = spec(
+        15.0, doc="beam width of the ultrasonic sensor (HC-SR04: 15)", minimum=0, maximum=90
+    )
 
 
 @dataclass(frozen=True)

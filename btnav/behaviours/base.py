@@ -10,9 +10,12 @@ from py_trees.common import Access
 
 from btnav import blackboard as bb
 from btnav.mission import Mission
-from btnav.planning.grid import DIRECTIONS, Cell, direction_between, turn
+from btnav.planning.grid import CLOCKWISE, DIRECTIONS, Cell, direction_between, turn
+from btnav.planning.raycast import cone_distance, cone_offsets
 
 MAX_STEER_DEG = 12.0
+#: A reading within this of what the static map explains is the map, not an obstacle.
+STATIC_MATCH_CM = 10.0
 
 
 class MissionBehaviour(py_trees.behaviour.Behaviour):
@@ -35,6 +38,16 @@ class MissionBehaviour(py_trees.behaviour.Behaviour):
 
     def put(self, key: str, value: object) -> None:
         self.board.set(key, value)
+
+    def way_blocked(self, reading: float | None, to_go_cm: float, direction: str) -> bool:
+        """The blocked rule, less what the static map explains (a wall seen at the edge of the cone)."""
+        if not is_blocked(self.mission, reading, to_go_cm):
+            return False
+        assert reading is not None
+        expected = static_range_cm(
+            self.mission, self.get(bb.CELL), self.get(bb.OFFSET_CM), direction, self.get(bb.HEADING_DEG)
+        )
+        return reading < expected - STATIC_MATCH_CM
 
     def command(self, action: str, pwm: float = 0.0) -> None:
         self.put(bb.MOTION, bb.STOP if action == "stop" else bb.Motion(action, pwm))  # type: ignore[arg-type]
@@ -83,6 +96,25 @@ def is_blocked(mission: Mission, range_cm: float | None, to_go_cm: float) -> boo
     if range_cm is None or range_cm >= b.obstacle_range_cm:
         return False
     return range_cm < to_go_cm + b.stop_margin_cm
+
+
+def static_range_cm(
+    mission: Mission, cell: Cell, offset_cm: tuple[float, float], direction: str, heading_deg: float | None
+) -> float:
+    """What the ultrasonic would read with only the static map around: the nearest wall in its cone.
+
+    The cone is widened by the heading tolerance on each side, for the robot is only that well aligned.
+    """
+    size = mission.cell_size_cm
+    x, y = (cell[1] + 0.5) * size + offset_cm[1], (cell[0] + 0.5) * size + offset_cm[0]
+    skew = 0.0 if heading_deg is None else -signed_error_deg(mission.bearings.of(direction), heading_deg)
+    theta = 90.0 * CLOCKWISE.index(direction) + skew
+    cone = mission.robot.ultrasonic_cone_deg + 2 * mission.behaviour.heading_tolerance_deg
+    reach = mission.behaviour.obstacle_range_cm + size
+    grid = mission.grid
+    return cone_distance(
+        grid.blocked.ravel(), grid.rows, grid.cols, size, x, y, theta, cone_offsets(cone, size, reach), reach
+    )
 
 
 def mark_blocked(blocked: dict[Cell, float], cells: Iterable[Cell], until_s: float) -> dict[Cell, float]:

@@ -13,7 +13,6 @@ from btnav.behaviours.base import (
     Turner,
     active_blocked,
     distance_to_go_cm,
-    is_blocked,
     next_step,
     signed_error_deg,
     steer_deg,
@@ -165,7 +164,7 @@ class DriveOneCell(MissionBehaviour):
             self.feedback_message = f"reached {cell}"
             return Status.SUCCESS
         reading = self.get(bb.RANGE_CM)
-        if is_blocked(self.mission, reading, left):
+        if self.way_blocked(reading, left, direction):
             self.command("stop")
             self.feedback_message = f"blocked ahead of {self.get(bb.CELL)} facing {direction}: {reading:.0f} cm"
             return Status.FAILURE

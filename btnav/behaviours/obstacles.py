@@ -10,7 +10,6 @@ from btnav.behaviours.base import (
     Turner,
     active_blocked,
     distance_to_go_cm,
-    is_blocked,
     mark_blocked,
     next_step,
 )
@@ -22,7 +21,7 @@ from btnav.planning.route import replan
 class ObstacleWait(MissionBehaviour):
     """Stopped, RUNNING while the way ahead is blocked; SUCCESS when it clears; FAILURE after the wait."""
 
-    READS = (bb.RANGE_CM, bb.LEG, bb.CELL, bb.OFFSET_CM, bb.NOW_S, bb.EVENTS)
+    READS = (bb.RANGE_CM, bb.HEADING_DEG, bb.LEG, bb.CELL, bb.OFFSET_CM, bb.NOW_S, bb.EVENTS)
     WRITES = (bb.MOTION, bb.EVENTS)
 
     def __init__(self, mission: Mission, name: str = "Wait for obstacle") -> None:
@@ -41,7 +40,7 @@ class ObstacleWait(MissionBehaviour):
             return Status.FAILURE
         waited = self.get(bb.NOW_S) - self.since_s
         to_go = distance_to_go_cm(self.mission, self.get(bb.OFFSET_CM), step_ahead[1])
-        if not is_blocked(self.mission, self.get(bb.RANGE_CM), to_go):
+        if not self.way_blocked(self.get(bb.RANGE_CM), to_go, step_ahead[1]):
             self.feedback_message = f"way to {step_ahead[0]} clear after {waited:.1f} s"
             return Status.SUCCESS
         limit = self.mission.behaviour.obstacle_wait_s
@@ -105,7 +104,7 @@ class TryTurn(MissionBehaviour):
         self.put(bb.FACING, self.direction)
         to_go = distance_to_go_cm(self.mission, self.get(bb.OFFSET_CM), self.direction)
         reading = self.get(bb.RANGE_CM)
-        if is_blocked(self.mission, reading, to_go):
+        if self.way_blocked(reading, to_go, self.direction):
             until = now + self.mission.behaviour.blocked_ttl_s
             self.put(bb.BLOCKED, mark_blocked(self.get(bb.BLOCKED), [self.neighbour], until))
             self.feedback_message = f"{self.direction} to {self.neighbour} blocked too ({reading:.0f} cm)"

@@ -25,6 +25,12 @@ Modelling choices, in the mission's words:
   with probability ``range_dropout`` or beyond 400 cm.
 - **Compass.** The true heading mapped piecewise-linearly through the mission's four measured bearings,
   plus ``compass_bias_deg`` and Gaussian noise, wrapped to [0, 360).
+- **Raw magnetometer** (``SimCompass.read_raw``, for ``btnav calibrate compass``). That bearing ``b`` (with
+  bias and noise) as a horizontal field ``(FIELD_LSB cos b, FIELD_LSB sin b)``, each axis multiplied by
+  ``compass_soft_iron`` then shifted by ``compass_hard_iron``, rounded to whole LSB, z = ``FIELD_Z_LSB``.
+  When the scenario sets either, the heading is read through that distorted field and the mission's
+  ``drivers.compass.offsets``/``scales`` (as the Pi drivers do), so an uncalibrated mission reads wrong
+  headings and a calibrated one reads right. Without distortion the heading is computed as above.
 - **Encoders.** Signed cumulative (left, right) counts: floor(wheel travel / circumference x counts per
   revolution, x2 on both edges); ``left`` turns the left wheel backward and the right one forward.
 - **Faults** (first matching window wins; windows are ``from_s <= t < to_s``). ``error``: the driver raises
@@ -51,9 +57,11 @@ import math
 import numpy as np
 
 from btnav.drivers.base import DriverError, DriverSet
+from btnav.drivers.hmc5883l import heading_from_field
 from btnav.mission import Mission
 from btnav.motion import STOP, Motion
 from btnav.planning.grid import Cell, Grid
+from btnav.planning.raycast import cone_distance, cone_offsets
 from btnav.scenario import Fault, Obstacle, Scenario, SimRobotConfig
 
 __all__ = [
@@ -75,6 +83,9 @@ RANGE_MAX_CM = 400.0
 CONE_DEG = 15.0
 #: Distance between the two wheels, for the encoder counts of a turn in place.
 TRACK_WIDTH_CM = 15.0
+#: Horizontal strength of the simulated raw magnetometer field (Earth's ~0.28 G at 1090 LSB/G), and its z.
+FIELD_LSB = 300.0
+FIELD_Z_LSB = -300
 
 _HEADING_OF = {"forward": 0.0, "right": 90.0, "backward": 180.0, "left": 270.0}
 _DEG = math.pi / 180.0
@@ -196,17 +207,18 @@ class SimWorld:
         self._slopes = [g / 90.0 for g in gaps]
         self._bias = float(robot.compass_bias_deg)
         self._compass_noise = float(robot.compass_noise_deg)
+        self._hard_iron = (float(robot.compass_hard_iron[0]), float(robot.compass_hard_iron[1]))
+        self._soft_iron = (float(robot.compass_soft_iron[0]), float(robot.compass_soft_iron[1]))
+        self._distorted = self._hard_iron != (0.0, 0.0) or self._soft_iron != (1.0, 1.0)
+        self.compass_offsets = tuple(float(v) for v in mission.drivers.compass.offsets)
+        self.compass_scales = tuple(float(v) for v in mission.drivers.compass.scales)
 
         # Ultrasonic.
         self._range_noise = float(robot.range_noise_cm)
         self._dropout = float(robot.range_dropout)
         self._offset = float(sensor_offset_cm)
         self._range_limit = RANGE_MAX_CM + self._offset
-        gap_max = math.degrees(math.atan(0.9 * self._cs / RANGE_MAX_CM))
-        n_rays = min(41, max(3, math.ceil(CONE_DEG / gap_max) + 1))
-        n_rays += 1 - n_rays % 2
-        step = CONE_DEG / (n_rays - 1)
-        self._ray_offsets = [0.0] + [s * k * step for k in range(1, n_rays // 2 + 1) for s in (1.0, -1.0)]
+        self._ray_offsets = cone_offsets(mission.robot.ultrasonic_cone_deg, self._cs, RANGE_MAX_CM)
         self._range_key: tuple[float, float, float, int] | None = None
         self._range_true = _INF
 
@@ -231,6 +243,7 @@ class SimWorld:
         self._range_faults: tuple[Fault, ...] = tuple(faults["range"])
         self._encoder_faults: tuple[Fault, ...] = tuple(faults["encoders"])
         self._last_compass: object = _NEVER
+        self._last_raw: object = _NEVER
         self._last_range: object = _NEVER
         self._last_ticks: object = _NEVER
         self._pulse_windows = [
@@ -542,6 +555,9 @@ class SimWorld:
         """One compass reading (what :class:`SimCompass` returns)."""
         z = self._normal()
         v = (self.true_heading_bearing() + self._bias + self._compass_noise * z) % 360.0
+        if self._distorted:
+            x, y, _ = self.raw_field(v)
+            v = heading_from_field(x, y, offsets=self.compass_offsets, scales=self.compass_scales)
         if v >= 360.0:
             v = 0.0
         if self._compass_faults:
@@ -558,60 +574,55 @@ class SimWorld:
         self._last_compass = v
         return v
 
+    def raw_field(self, bearing_deg: float) -> tuple[int, int, int]:
+        """The raw (x, y, z) magnetometer field in LSB at compass bearing ``bearing_deg``, with the
+        scenario's soft- and hard-iron distortion."""
+        a = bearing_deg * _DEG
+        x = round(FIELD_LSB * math.cos(a) * self._soft_iron[0] + self._hard_iron[0])
+        y = round(FIELD_LSB * math.sin(a) * self._soft_iron[1] + self._hard_iron[1])
+        return (x, y, FIELD_Z_LSB)
+
+    def read_raw(self) -> tuple[int, int, int] | None:
+        """One raw magnetometer reading (what :meth:`SimCompass.read_raw` returns): one normal drawn,
+        the compass's faults apply (None under ``none``, DriverError under ``error``)."""
+        z = self._normal()
+        v: tuple[int, int, int] | None = self.raw_field(
+            self.true_heading_bearing() + self._bias + self._compass_noise * z
+        )
+        if self._compass_faults:
+            f = self._fault(self._compass_faults)
+            if f is not None:
+                if f.kind == "error":
+                    raise self._raise("compass", f)
+                if f.kind == "none":
+                    self._last_raw = None
+                    return None
+                if self._last_raw is _NEVER:
+                    self._last_raw = v
+                return self._last_raw  # type: ignore[return-value]
+        self._last_raw = v
+        return v
+
+    def turn_by_hand(self, theta_deg: float) -> None:
+        """Set the true heading (0 map-forward, 90 right, ...), as a person turning the robot by hand
+        would: no wheel ticks, position and motor command unchanged."""
+        if not math.isfinite(theta_deg):
+            raise ValueError(f"cannot turn the simulated robot to {theta_deg} degrees")
+        th = float(theta_deg) % 360.0
+        self._theta = th if th < 360.0 else 0.0
+
     def true_range_cm(self) -> float:
         """Distance from the robot's centre to the nearest blocked boundary in the cone (inf: none in range)."""
         key = (self._x, self._y, self._theta, self._version)
         if key == self._range_key:
             return self._range_true
-        best = self._range_limit
-        hit = _INF
-        for off in self._ray_offsets:
-            d = self._cast(self._theta + off, best)
-            if d < hit:
-                hit = best = d
+        hit = cone_distance(
+            self._solid, self._rows, self._cols, self._cs, self._x, self._y, self._theta, self._ray_offsets,
+            self._range_limit,
+        )
         self._range_key = key
         self._range_true = hit
         return hit
-
-    def _cast(self, phi_deg: float, limit: float) -> float:
-        """Exact grid walk along one ray; the distance to the first blocked cell or map edge, inf past limit."""
-        a = phi_deg * _DEG
-        dx = math.sin(a)
-        dy = -math.cos(a)
-        x, y, cs = self._x, self._y, self._cs
-        col, row = self._col, self._row
-        cols, rows, solid = self._cols, self._rows, self._solid
-        if dx > 1e-12:
-            sc, tx, dtx = 1, ((col + 1) * cs - x) / dx, cs / dx
-        elif dx < -1e-12:
-            sc, tx, dtx = -1, (col * cs - x) / dx, -cs / dx
-        else:
-            sc, tx, dtx = 0, _INF, _INF
-        if dy > 1e-12:
-            sr, ty, dty = 1, ((row + 1) * cs - y) / dy, cs / dy
-        elif dy < -1e-12:
-            sr, ty, dty = -1, (row * cs - y) / dy, -cs / dy
-        else:
-            sr, ty, dty = 0, _INF, _INF
-        while True:
-            if tx < ty:
-                if tx > limit:
-                    return _INF
-                t = tx
-                col += sc
-                if col < 0 or col >= cols:
-                    return t
-                tx += dtx
-            else:
-                if ty > limit:
-                    return _INF
-                t = ty
-                row += sr
-                if row < 0 or row >= rows:
-                    return t
-                ty += dty
-            if solid[row * cols + col]:
-                return t
 
     def read_range_cm(self) -> float | None:
         """One ultrasonic reading (what :class:`SimRangefinder` returns)."""
@@ -664,6 +675,20 @@ class SimCompass:
     def heading_deg(self) -> float | None:
         """Heading in [0, 360) through the mission's bearings; raises DriverError under an ``error`` fault."""
         return self.world.read_compass()
+
+    def read_raw(self) -> tuple[int, int, int] | None:
+        """The raw (x, y, z) field in LSB, distorted as the scenario says (see the module's docstring)."""
+        return self.world.read_raw()
+
+    @property
+    def offsets(self) -> tuple[float, ...]:
+        """The hard-iron offsets the heading is corrected with (the mission's drivers.compass.offsets)."""
+        return self.world.compass_offsets
+
+    @property
+    def scales(self) -> tuple[float, ...]:
+        """The soft-iron scales the heading is corrected with (the mission's drivers.compass.scales)."""
+        return self.world.compass_scales
 
 
 class SimRangefinder:
