@@ -19,8 +19,7 @@ def astar(
     map's. Ties in f go to the node with the larger g, which on open maps follows one straight-ish line
     instead of filling the whole diamond of equal f; ``tie_break=False`` exists only to measure that.
     """
-    if blocked:
-        grid = grid.with_obstacles(blocked)
+    grid = grid.with_obstacles(blocked)
     if not (grid.is_free(start) and grid.is_free(goal)):
         return None
     if start == goal:

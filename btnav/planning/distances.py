@@ -24,7 +24,7 @@ def distance_field(grid: Grid, source: Cell, blocked: Iterable[Cell] = ()) -> np
 
     ``blocked`` cells count as obstacles; a blocked or off-map ``source`` reaches nothing.
     """
-    rings = _search(grid.with_obstacles(blocked), [source], stop_at=None)
+    rings = _search(grid.with_obstacles(blocked), [source], pairs_only=False)
     return np.maximum(rings[0, 1:-1, 1:-1], UNREACHABLE)
 
 
@@ -35,7 +35,7 @@ def distance_matrix(grid: Grid, cells: Sequence[Cell], blocked: Iterable[Cell] =
     ``UNREACHABLE``. The searches stop as soon as every pair is known.
     """
     grid = grid.with_obstacles(blocked)
-    rings = _search(grid, cells, stop_at=cells)
+    rings = _search(grid, cells, pairs_only=True)
     rows = np.array([c[0] for c in cells], dtype=np.intp) + 1
     cols = np.array([c[1] for c in cells], dtype=np.intp) + 1
     inside = np.array([grid.in_bounds(c) for c in cells], dtype=bool)
@@ -44,12 +44,12 @@ def distance_matrix(grid: Grid, cells: Sequence[Cell], blocked: Iterable[Cell] =
     return np.maximum(found, UNREACHABLE)
 
 
-def _search(grid: Grid, sources: Sequence[Cell], stop_at: Sequence[Cell] | None) -> np.ndarray:
+def _search(grid: Grid, sources: Sequence[Cell], pairs_only: bool) -> np.ndarray:
     """Breadth-first searches from every source at once: (k, rows + 2, cols + 2) int32 step counts.
 
     The map is padded by a blocked border, so a neighbour index never leaves its source's layer. Cells
-    not reached are -1 and blocked cells -2. With ``stop_at``, the searches end once all of those cells
-    are reached in every layer (cells further away may then still read -1).
+    not reached are -1 and blocked cells -2. With ``pairs_only`` the searches end once every source has
+    reached every other one it can (cells further away may then still read -1).
     """
     padded = np.pad(grid.blocked, 1, constant_values=True)
     height, width = padded.shape
@@ -59,8 +59,8 @@ def _search(grid: Grid, sources: Sequence[Cell], stop_at: Sequence[Cell] | None)
     frontier = np.array(starts, dtype=np.intp)
     rings[frontier] = 0
     targets = None
-    if stop_at is not None:
-        inside = [(r + 1) * width + c + 1 for r, c in stop_at if grid.in_bounds((r, c))]
+    if pairs_only:
+        inside = [(r + 1) * width + c + 1 for r, c in sources if grid.in_bounds((r, c))]
         targets = (np.arange(len(sources))[:, None] * layer + np.array(inside, dtype=np.intp)).ravel()
     offsets = (-width, -1, 1, width)
     ring = 0

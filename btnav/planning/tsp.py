@@ -12,6 +12,7 @@ import math
 import random
 import time
 from collections import deque
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -221,8 +222,8 @@ _SEGMENT = 30  # longest segment a double bridge moves
 
 
 def _kick_budget(n: int) -> int:
-    """The annealer's kicks: a few milliseconds for n <= 12, about half a second for n = 100 (in CPython)."""
-    return 8 * n + n * n // 4
+    """The annealer's kicks: a few milliseconds for n <= 12, about half a second for n = 100 (CPython), capped."""
+    return min(8 * n + n * n // 4, 20_000)
 
 
 class _LocalSearch:
@@ -269,7 +270,7 @@ class _LocalSearch:
         self.reset([t[0], *second, *first, *rest], self.cost)
         return [t[0], first[0], first[-1], second[0], second[-1], after]
 
-    def descend(self, points) -> None:
+    def descend(self, points: Iterable[int]) -> None:
         """Apply improving moves around ``points`` (and wherever moves touch) until none is left."""
         queue = deque(points)
         queued = bytearray(self.n)
@@ -332,23 +333,27 @@ class _LocalSearch:
                             continue
                         # Between c and the point after it (end_point beside c), or the point before it.
                         y = t[(pos[c] + direction) % n]
-                        if y not in segment and removed - ec - w[other][y] + w[c][y] > eps:
-                            self._move_segment(p, a, sk, nx, c, y, next_to_x=end_point)
-                            self.cost -= removed - ec - w[other][y] + w[c][y]
-                            return (p, nx, a, sk, c, y)
+                        if y not in segment:
+                            gain = removed - ec - w[other][y] + w[c][y]
+                            if gain > eps:
+                                return self._move_segment(p, a, sk, nx, c, y, end_point, gain)
                         x = t[(pos[c] - direction) % n]
-                        if x not in segment and removed - ec - w[other][x] + w[x][c] > eps:
-                            self._move_segment(p, a, sk, nx, x, c, next_to_x=other)
-                            self.cost -= removed - ec - w[other][x] + w[x][c]
-                            return (p, nx, a, sk, x, c)
+                        if x not in segment:
+                            gain = removed - ec - w[other][x] + w[x][c]
+                            if gain > eps:
+                                return self._move_segment(p, a, sk, nx, x, c, other, gain)
         return None
 
-    def _move_segment(self, p: int, s1: int, sk: int, nx: int, x: int, y: int, next_to_x: int) -> None:
-        """Move the segment s1..sk (between p and nx) between x and y, with ``next_to_x`` beside x."""
+    def _move_segment(
+        self, p: int, s1: int, sk: int, nx: int, x: int, y: int, next_to_x: int, gain: int | float
+    ) -> tuple[int, ...]:
+        """Move the segment s1..sk (between p and nx) between x and y, ``next_to_x`` beside x; the points touched."""
         self._exchange(p, s1, x, y)  # p x .. nx sk .. s1 y
         self._exchange(p, x, nx, sk)  # p nx .. x sk .. s1 y
         if next_to_x == s1:
             self._exchange(x, sk, s1, y)  # p nx .. x s1 .. sk y
+        self.cost -= gain
+        return (p, nx, s1, sk, x, y)
 
     def _exchange(self, a: int, b: int, c: int, e: int) -> None:
         """Replace the tour edges a-b and c-e (same direction) by a-c and b-e, reversing a stretch."""
