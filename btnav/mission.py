@@ -17,7 +17,7 @@ import yaml
 
 from btnav.errors import MissionError
 from btnav.planning.grid import CLOCKWISE, Cell, Grid, GridSyntaxError, parse_rows
-from btnav.yamlspec import Document, build, did_you_mean, join, json_schema, read_text, spec
+from btnav.yamlspec import Document, build, did_you_mean, join, json_schema, kind_of, read_text, spec
 
 FORMAT_VERSION = 1
 MAX_GRID_CELLS = 4_000_000
@@ -238,6 +238,8 @@ def load_mission(path: str | Path) -> Mission:
     keypoints, keypoint_nodes = _load_keypoints(doc, entries["keypoints"][1], grid)
     start_node = entries["start"][1]
     start = doc.scalar(start_node, "start")
+    if isinstance(start_node, yaml.ScalarNode) and start_node.tag == "tag:yaml.org,2002:int":
+        start = start_node.value  # a key point named by a number
     if start not in keypoints:
         raise doc.error(
             f"{start!r} is not a key point{did_you_mean(str(start), list(keypoints))}; "
@@ -316,6 +318,9 @@ def load_grid(doc: Document, node: yaml.Node, path: str) -> tuple[Grid, bytes]:
         items = doc.sequence(grid_node, gpath)
         rows = []
         for i, item in enumerate(items):
+            if isinstance(item, yaml.SequenceNode):  # the paper's 2-D array: [[0, 1, 0], ...]
+                rows.append(_array_row(doc, item, join(gpath, i)))
+                continue
             row = doc.scalar(item, join(gpath, i))
             if isinstance(row, int) and not isinstance(row, bool):
                 row = item.value  # a row like 0010 written unquoted
@@ -344,6 +349,17 @@ def load_grid(doc: Document, node: yaml.Node, path: str) -> tuple[Grid, bytes]:
     return _parse(rows, where, doc, grid_node, gpath), "\n".join(rows).encode()
 
 
+def _array_row(doc: Document, node: yaml.SequenceNode, path: str) -> str:
+    """One row of a grid written as numbers, 0 (free) and 1 (blocked), as a text row."""
+    out = []
+    for j, cell in enumerate(node.value):
+        value = doc.scalar(cell, join(path, j))
+        if isinstance(value, bool) or value not in (0, 1):
+            raise doc.error(f"expected 0 (free) or 1 (blocked), got {kind_of(cell)}", node=cell, field=join(path, j))
+        out.append(str(value))
+    return "".join(out)
+
+
 def _parse(rows: list[str], where: Any, doc: Document, node: yaml.Node, path: str) -> Grid:
     """Parse rows, turning a GridSyntaxError into a MissionError on the right line of the right file."""
     lead = next((i for i, r in enumerate(rows) if r.strip()), 0)
@@ -369,7 +385,7 @@ def _load_map(doc: Document, node: yaml.Node) -> tuple[Grid, float, bytes]:
 
 
 def _load_keypoints(doc: Document, node: yaml.Node, grid: Grid) -> tuple[dict[str, Cell], dict[str, yaml.Node]]:
-    entries = doc.mapping(node, "keypoints")
+    entries = doc.mapping(node, "keypoints", numbers_as_names=True)
     if not entries:
         raise doc.error("no key points; name at least the start, e.g. home: [0, 0]", node=node, field="keypoints")
     keypoints: dict[str, Cell] = {}
@@ -447,8 +463,15 @@ def mission_schema() -> dict[str, Any]:
             "properties": {
                 **json_schema(MapConfig)["properties"],
                 "grid": {
-                    "description": "rows of '.'/'0' (free) and '#'/'1' (blocked): a block text or a list",
-                    "anyOf": [{"type": "string"}, {"type": "array", "items": {"type": "string"}}],
+                    "description": "rows of '.'/'0' (free) and '#'/'1' (blocked): a block text, a list of rows, "
+                    "or the paper's 2-D array of 0 and 1",
+                    "anyOf": [
+                        {"type": "string"},
+                        {
+                            "type": "array",
+                            "items": {"anyOf": [{"type": "string"}, {"type": "array", "items": {"enum": [0, 1]}}]},
+                        },
+                    ],
                 },
                 "file": {
                     "type": "string",

@@ -98,15 +98,23 @@ class Document:
 
     # --- reading nodes --------------------------------------------------------------------------
 
-    def mapping(self, node: yaml.Node, path: str) -> dict[str, tuple[yaml.Node, yaml.Node]]:
-        """The entries of a mapping node by key, refusing duplicate and non-text keys; null is empty."""
+    def mapping(
+        self, node: yaml.Node, path: str, numbers_as_names: bool = False
+    ) -> dict[str, tuple[yaml.Node, yaml.Node]]:
+        """The entries of a mapping node by key, refusing duplicate and non-text keys; null is empty.
+
+        With ``numbers_as_names`` a key written as a whole number (``3: [0, 1]``) is the name "3".
+        """
         if _is_null(node):
             return {}
         if not isinstance(node, yaml.MappingNode):
             raise self.error(f"expected a mapping of fields, got {kind_of(node)}", node=node, field=path or None)
         out: dict[str, tuple[yaml.Node, yaml.Node]] = {}
         for key_node, value_node in node.value:
-            if not isinstance(key_node, yaml.ScalarNode) or key_node.tag != "tag:yaml.org,2002:str":
+            named = key_node.tag == "tag:yaml.org,2002:str" or (
+                numbers_as_names and key_node.tag == "tag:yaml.org,2002:int"
+            )
+            if not isinstance(key_node, yaml.ScalarNode) or not named:
                 raise self.error(f"keys are names, got {kind_of(key_node)}", node=key_node, field=path or None)
             key = key_node.value
             if key in out:

@@ -217,3 +217,23 @@ def test_map_file_errors_point_into_the_map_file(write_mission, tmp_path):
     text = BASE.replace("  grid: |\n    ....\n    .#..\n    ....\n", "  file: m.txt\n")
     err = error_of(write_mission, text)
     assert err.file.endswith("m.txt") and err.line == 3
+
+
+def test_grid_as_the_papers_2d_array(write_mission):
+    """The paper's 2-D array of 0 and 1 is a grid too; a cell other than 0 or 1 is refused at its line."""
+    text = BASE.replace(
+        "  grid: |\n    ....\n    .#..\n    ....\n",
+        "  grid:\n    - [0, 0, 0, 0]\n    - [0, 1, 0, 0]\n    - [0, 0, 0, 0]\n",
+    )
+    assert load_mission(write_mission(text)).grid.blocked[1, 1]
+    err = error_of(write_mission, text.replace("[0, 1, 0, 0]", "[0, 2, 0, 0]"), "bad.yaml")
+    assert (err.line, err.field) == (4, "map.grid[1][1]") and "0 (free) or 1 (blocked)" in err.message
+
+
+def test_keypoints_named_by_numbers(write_mission):
+    """Key points may be named by numbers (table 1, 2, ...), and start names one of them."""
+    text = BASE.replace("  home: [0, 0]\n  a: [2, 3]\n", "  1: [0, 0]\n  2: [2, 3]\n").replace(
+        "start: home", "start: 1"
+    )
+    m = load_mission(write_mission(text))
+    assert m.keypoints == {"1": (0, 0), "2": (2, 3)} and m.start == "1"
