@@ -227,7 +227,7 @@ def test_grid_as_the_papers_2d_array(write_mission):
     )
     assert load_mission(write_mission(text)).grid.blocked[1, 1]
     err = error_of(write_mission, text.replace("[0, 1, 0, 0]", "[0, 2, 0, 0]"), "bad.yaml")
-    assert (err.line, err.field) == (4, "map.grid[1][1]") and "0 (free) or 1 (blocked)" in err.message
+    assert (err.line, err.field) == (5, "map.grid[1][1]") and "0 (free) or 1 (blocked)" in err.message
 
 
 def test_keypoints_named_by_numbers(write_mission):
