@@ -30,7 +30,8 @@ from btnav.drivers.encoders import WheelEncoders
 from btnav.drivers.fakes import FakeHMC5883L, FakeQMC5883L, FakeSMBus
 from btnav.drivers.hcsr04 import UltrasonicRangefinder
 from btnav.drivers.hmc5883l import DEFAULT_ADDRESS as HMC_ADDRESS
-from btnav.drivers.hmc5883l import HMC5883L, I2CBus, answers_as_hmc5883l, open_smbus
+from btnav.drivers.hmc5883l import HMC5883L, answers_as_hmc5883l
+from btnav.drivers.i2c_compass import I2CBus, open_smbus
 from btnav.drivers.motors import GpioMotors
 from btnav.drivers.qmc5883l import DEFAULT_ADDRESS as QMC_ADDRESS
 from btnav.drivers.qmc5883l import QMC5883L, answers_as_qmc5883l

@@ -5,22 +5,15 @@ continuous mode, 50 Hz output, 8 G range, 512 oversampling. 50 Hz is several sam
 10-20 Hz loop and draws less than 200 Hz; 512 oversampling is the least noisy filter; 8 G leaves room for
 the motors' stray fields (Earth's field is about 0.5 G). Each reading is one seven-byte block read of
 X, Y, Z (little-endian) and the status byte, so data and overflow flag come from the same sample. The
-heading math is the HMC5883L's (:func:`~btnav.drivers.hmc5883l.heading_from_field`).
+constructor, the heading math and closing are shared with the HMC5883L
+(:class:`~btnav.drivers.i2c_compass.I2CCompass`).
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
 
-from btnav.drivers.hmc5883l import (
-    I2CBus,
-    check_measured,
-    describe_oserror,
-    heading_from_field,
-    i2c_error,
-    open_smbus,
-)
+from btnav.drivers.i2c_compass import I2CBus, I2CCompass, describe_oserror, i2c_error, to_int16
 from btnav.errors import DriverError
 
 __all__ = ["CONTROL", "DEFAULT_ADDRESS", "QMC5883L", "answers_as_qmc5883l"]
@@ -49,50 +42,20 @@ def answers_as_qmc5883l(smbus: I2CBus, address: int = DEFAULT_ADDRESS) -> bool:
     """True when ``address`` answers and its chip-id register 0x0D reads 0xFF; a silent address is False."""
     try:
         return smbus.read_byte_data(address, REG_CHIP_ID) == CHIP_ID
-    except OSError:
+    except (OSError, LookupError):  # a probe: a silent address (or a fake without it) is simply not there
         return False
 
 
-def _to_int16_le(lsb: int, msb: int) -> int:
-    value = (msb << 8) | lsb
-    return value - 0x10000 if value & 0x8000 else value
-
-
-class QMC5883L:
+class QMC5883L(I2CCompass):
     """A QMC5883L compass: ``heading_deg()`` in [0, 360) after calibration and declination.
 
-    Same constructor and methods as :class:`~btnav.drivers.hmc5883l.HMC5883L`; a bus passed in stays the
-    caller's to close, a bus the driver opened is closed by :meth:`close`.
+    Same constructor and methods as :class:`~btnav.drivers.hmc5883l.HMC5883L` (both are
+    :class:`~btnav.drivers.i2c_compass.I2CCompass`); a bus passed in stays the caller's to close, a bus the
+    driver opened is closed by :meth:`close`.
     """
 
     part = "QMC5883L compass"
-
-    def __init__(
-        self,
-        bus: int = 1,
-        address: int | None = DEFAULT_ADDRESS,
-        declination_deg: float = 0.0,
-        offsets: Sequence[float] = (0.0, 0.0),
-        scales: Sequence[float] = (1.0, 1.0),
-        smbus: I2CBus | None = None,
-    ) -> None:
-        self.bus = bus
-        self.address = DEFAULT_ADDRESS if address is None else address
-        self.declination_deg = float(declination_deg)
-        self.offsets = (float(offsets[0]), float(offsets[1]))
-        self.scales = (float(scales[0]), float(scales[1]))
-        self._owns_bus = smbus is None
-        self._smbus: I2CBus = open_smbus(bus, self.part) if smbus is None else smbus
-        self._closed = False
-        try:
-            self._check_identity()
-            self._configure()
-        except BaseException:
-            self.close()
-            raise
-
-    def _where(self) -> str:
-        return f"{self.part} on I2C bus {self.bus} at 0x{self.address:02x}"
+    default_address = DEFAULT_ADDRESS
 
     def _check_identity(self) -> None:
         try:
@@ -127,12 +90,7 @@ class QMC5883L:
     def read_raw(self) -> tuple[int, int, int]:
         """The raw (x, y, z) field in LSB (no calibration): for calibration tooling. Raises DriverError on a
         bus fault or when the part flags an overflow."""
-        if self._closed:
-            raise DriverError(f"{self._where()}: read after close()")
-        try:
-            data = self._smbus.read_i2c_block_data(self.address, REG_DATA, 7)
-        except OSError as exc:
-            raise i2c_error(self.part, self.bus, self.address, "reading the data registers", exc) from exc
+        data = self._read_data(REG_DATA, 7)
         if len(data) != 7:
             raise DriverError(f"{self._where()}: read {len(data)} bytes from 0x00-0x06, expected 7")
         if data[6] & STATUS_OVERFLOW:
@@ -140,31 +98,4 @@ class QMC5883L:
                 f"{self._where()}: the status register flags an overflow: the field is beyond the 8 G range "
                 f"(a magnet or motor too close?)"
             )
-        return (
-            _to_int16_le(data[0], data[1]),
-            _to_int16_le(data[2], data[3]),
-            _to_int16_le(data[4], data[5]),
-        )
-
-    def heading_deg(self) -> float:
-        """Heading in [0, 360): calibrated x, y -> atan2 in degrees + declination. Raises DriverError."""
-        x, y, _ = self.read_raw()
-        check_measured(self.part, self.bus, self.address, x, y)
-        return heading_from_field(x, y, offsets=self.offsets, scales=self.scales, declination_deg=self.declination_deg)
-
-    def close(self) -> None:
-        """Release the bus if this driver opened it; safe to call twice."""
-        if self._closed:
-            return
-        self._closed = True
-        if self._owns_bus:
-            self._smbus.close()
-
-    def __enter__(self) -> QMC5883L:
-        return self
-
-    def __exit__(self, *exc_info: object) -> None:
-        self.close()
-
-    def __repr__(self) -> str:
-        return f"QMC5883L(bus={self.bus}, address=0x{self.address:02x})"
+        return (to_int16(data[1], data[0]), to_int16(data[3], data[2]), to_int16(data[5], data[4]))

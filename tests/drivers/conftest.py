@@ -1,4 +1,4 @@
-"""Fixtures for the Pi driver tests: gpiozero mock pin factories, swapped in and always restored."""
+"""Fixtures for the driver tests: gpiozero mock pin factories (always restored) and a fake I2C bus for the compasses."""
 
 from __future__ import annotations
 
@@ -9,6 +9,8 @@ from pathlib import Path
 import pytest
 from gpiozero import Device
 from gpiozero.pins.mock import MockFactory, MockPWMPin
+
+from btnav.drivers.fakes import FakeSMBus
 
 
 @contextlib.contextmanager
@@ -57,6 +59,17 @@ def no_pin_factory(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
     monkeypatch.delenv("GPIOZERO_MOCK_PIN_CLASS", raising=False)
     with installed_factory(None):
         yield
+
+
+@pytest.fixture
+def bus() -> FakeSMBus:
+    """A fake bus 1."""
+    return FakeSMBus(1)
+
+
+def angle_diff(a: float, b: float) -> float:
+    """The unsigned difference of two headings in degrees, in [0, 180]."""
+    return abs((a - b + 180.0) % 360.0 - 180.0)
 
 
 def on_raspberry_pi() -> bool:

@@ -12,12 +12,7 @@ from hypothesis import strategies as st
 from btnav.drivers.fakes import FakeHMC5883L, FakeQMC5883L, FakeSMBus
 from btnav.drivers.hmc5883l import HMC5883L, heading_from_field, wrap_deg
 from btnav.errors import DriverError
-
-
-@pytest.fixture
-def bus() -> FakeSMBus:
-    """A fake bus 1."""
-    return FakeSMBus(1)
+from tests.drivers.conftest import angle_diff
 
 
 @pytest.fixture
@@ -26,10 +21,6 @@ def chip(bus: FakeSMBus) -> FakeHMC5883L:
     model = FakeHMC5883L(bus)
     model.set_raw(400, 0, -300)
     return model
-
-
-def angle_diff(a: float, b: float) -> float:
-    return abs((a - b + 180.0) % 360.0 - 180.0)
 
 
 def test_configures_averaging_rate_gain_and_continuous_mode(bus: FakeSMBus, chip: FakeHMC5883L) -> None:

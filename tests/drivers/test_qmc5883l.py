@@ -10,12 +10,7 @@ from btnav.drivers.fakes import FakeHMC5883L, FakeQMC5883L, FakeSMBus
 from btnav.drivers.hmc5883l import heading_from_field
 from btnav.drivers.qmc5883l import QMC5883L
 from btnav.errors import DriverError
-
-
-@pytest.fixture
-def bus() -> FakeSMBus:
-    """A fake bus 1."""
-    return FakeSMBus(1)
+from tests.drivers.conftest import angle_diff
 
 
 @pytest.fixture
@@ -24,10 +19,6 @@ def chip(bus: FakeSMBus) -> FakeQMC5883L:
     model = FakeQMC5883L(bus)
     model.set_raw(1500, 0, -1000)
     return model
-
-
-def angle_diff(a: float, b: float) -> float:
-    return abs((a - b + 180.0) % 360.0 - 180.0)
 
 
 def test_configures_reset_set_reset_period_and_control(bus: FakeSMBus, chip: FakeQMC5883L) -> None:
