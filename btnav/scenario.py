@@ -30,6 +30,18 @@ class SimRobotConfig:
     drift_cm_per_m: float = spec(
         0.0, doc="sideways veer per metre driven (paper: 6-16 cm/m at PWM 0.6)", minimum=0, maximum=50
     )
+    compass_hard_iron: tuple[float, float] = spec(
+        (0.0, 0.0),
+        doc="hard-iron offset (x, y) of the raw magnetometer field in LSB (what btnav calibrate compass finds)",
+        minimum=-4000,
+        maximum=4000,
+    )
+    compass_soft_iron: tuple[float, float] = spec(
+        (1.0, 1.0),
+        doc="soft-iron gain of the raw field's x and y axes (ratio 1.25: one axis reads 1.25 x the other)",
+        exclusive_minimum=0,
+        maximum=10,
+    )
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,805 @@
+"""The robot owner's set-up steps: measure the four map bearings, calibrate the compass and the wheels,
+and write the results back into the mission file without disturbing anything else in it.
+
+Every step drives the robot through a :class:`~btnav.drivers.base.DriverSet` and takes its time from
+``drivers.clock`` (the simulator's clock jumps; the Pi's sleeps), so the same code runs on the simulator
+in tests and on the robot. Anything that moves the motors stops them on every way out (``finally``).
+
+- :func:`measure_bearings`: the paper's set-up step. Face the robot along each map direction in turn
+  (clockwise: forward, right, backward, left) and average the compass there.
+- :func:`calibrate_compass`: a slow spin in place collecting the raw magnetometer field; hard-iron
+  offsets = (max + min) / 2 per axis, soft-iron scales from the ratio of the half-ranges (HARDWARE.md).
+- :func:`calibrate_drive`: a timed straight run; encoder ticks over the distance driven give ticks per
+  cell (and the wheel circumference that makes the mission say so), the compass gives the drift.
+- :func:`write_mission_values`: rewrite one mapping of a mission file in place, keeping every comment.
+"""
+
+from __future__ import annotations
+
+import codecs
+import contextlib
+import itertools
+import math
+import os
+import re
+import stat
+import tempfile
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import yaml
+
+from btnav.errors import BtnavError, DriverError, MissionError
+from btnav.mission import Mission, load_mission
+from btnav.motion import Motion
+from btnav.planning.grid import CLOCKWISE
+
+if TYPE_CHECKING:
+    from btnav.drivers.base import DriverSet
+
+__all__ = [
+    "DEFAULT_SPIN_PWM",
+    "CalibrationError",
+    "CompassCalibration",
+    "DriveCalibration",
+    "calibrate_compass",
+    "calibrate_drive",
+    "circular_mean_deg",
+    "hand_turner",
+    "measure_bearings",
+    "report_bearings",
+    "update_yaml_mapping",
+    "write_mission_values",
+]
+
+#: Spin PWM when none is given: the paper's turn PWM (30 %); the CLI passes ``behaviour.turn_pwm``.
+DEFAULT_SPIN_PWM = 0.3
+#: The spin goes on past one full turn by this much, so both ends of every axis were surely seen.
+TURN_MARGIN_DEG = 10.0
+#: Fewest raw field samples a compass calibration accepts.
+MIN_FIELD_SAMPLES = 20
+#: Readings facing one direction that spread more than this (circular standard deviation) are refused.
+MAX_SPREAD_DEG = 10.0
+#: Compass readings averaged before and after the drive run, for the drift.
+DRIFT_SAMPLES = 10
+
+_WHERE = {
+    "forward": "map-forward: toward row 0, the top of the map",
+    "right": "map-right: toward the last column",
+    "backward": "map-backward: toward the last row, the bottom of the map",
+    "left": "map-left: toward column 0",
+}
+_THETA = {"forward": 0.0, "right": 90.0, "backward": 180.0, "left": 270.0}
+
+
+class CalibrationError(BtnavError, RuntimeError):
+    """A calibration step could not give a trustworthy result; the message says what to do about it."""
+
+
+# --- small angle helpers ----------------------------------------------------------------------------
+
+
+def _wrap(angle_deg: float) -> float:
+    wrapped = angle_deg % 360.0
+    return 0.0 if wrapped >= 360.0 else wrapped
+
+
+def _signed_diff(to_deg: float, from_deg: float) -> float:
+    """The signed turn from ``from_deg`` to ``to_deg`` the shorter way, in [-180, 180)."""
+    return (to_deg - from_deg + 180.0) % 360.0 - 180.0
+
+
+def circular_mean_deg(angles_deg: Sequence[float]) -> tuple[float, float]:
+    """The circular mean in [0, 360) of ``angles_deg`` and their circular standard deviation in degrees
+    (350 and 10 average to 0, not 180)."""
+    if not angles_deg:
+        raise ValueError("the circular mean of no angles is undefined")
+    s = sum(math.sin(math.radians(a)) for a in angles_deg) / len(angles_deg)
+    c = sum(math.cos(math.radians(a)) for a in angles_deg) / len(angles_deg)
+    r = min(1.0, math.hypot(s, c))
+    spread = math.degrees(math.sqrt(-2.0 * math.log(r))) if r > 0.0 else math.inf
+    return _wrap(math.degrees(math.atan2(s, c))), spread
+
+
+def _read_headings(drivers: DriverSet, samples: int, hz: float) -> tuple[list[float], str | None]:
+    """``samples`` compass readings paced at ``hz`` on the drivers' clock; unreadable ones (None or a
+    DriverError) are skipped. Returns the readable ones and the last error message."""
+    clock = drivers.clock
+    t0 = clock.now_s()
+    readings: list[float] = []
+    last_error: str | None = None
+    for k in range(1, samples + 1):
+        clock.wait_until(t0 + k / hz)
+        try:
+            value = drivers.compass.heading_deg()
+        except OSError as exc:  # DriverError is an OSError; a bare OSError from a plugin is a fault too
+            last_error = str(exc)
+            continue
+        if value is None:
+            last_error = "the compass returned no reading"
+            continue
+        readings.append(float(value))
+    return readings, last_error
+
+
+def _check_rate(hz: float, samples: int | None = None) -> None:
+    if not (hz > 0 and math.isfinite(hz)):
+        raise ValueError(f"sample rate {hz} Hz must be a positive number")
+    if samples is not None and samples < 1:
+        raise ValueError(f"samples {samples} must be at least 1")
+
+
+# --- bearings ---------------------------------------------------------------------------------------
+
+
+def measure_bearings(
+    drivers: DriverSet, ask: Callable[[str], None], samples: int = 20, hz: float = 20.0
+) -> dict[str, float]:
+    """The compass bearing of each map direction, measured on site (the paper's set-up step).
+
+    For forward, right, backward and left in that (clockwise) order, ``ask(message)`` is called to
+    have the robot faced that way — the CLI prints the message and waits for Enter; on the simulator
+    :func:`hand_turner` turns the robot — then ``samples`` readings at ``hz`` are averaged (circular
+    mean; None and DriverError readings skipped). Returns ``{direction: bearing}`` in [0, 360) rounded
+    to 0.1°, in clockwise order as the mission loader requires.
+
+    Raises :class:`~btnav.errors.DriverError` when fewer than half the readings of a direction are
+    readable, :class:`CalibrationError` when they spread more than ``MAX_SPREAD_DEG`` (the robot moved,
+    or a magnet is near) or when the four bearings do not go round clockwise.
+    """
+    _check_rate(hz, samples)
+    bearings: dict[str, float] = {}
+    for direction in CLOCKWISE:
+        ask(f"face the robot {_WHERE[direction]}")
+        readings, last_error = _read_headings(drivers, samples, hz)
+        if 2 * len(readings) < samples:
+            raise DriverError(
+                f"compass facing {direction}: only {len(readings)} of {samples} readings were readable "
+                f"(last problem: {last_error}); check the compass with btnav sensors"
+            )
+        mean, spread = circular_mean_deg(readings)
+        if spread > MAX_SPREAD_DEG:
+            raise CalibrationError(
+                f"compass facing {direction}: the readings spread {spread:.1f}° (more than {MAX_SPREAD_DEG:g}°); "
+                f"hold the robot still and keep magnets and motors' wires away, then measure again"
+            )
+        bearings[direction] = _wrap(round(mean, 1))
+    values = [bearings[d] for d in CLOCKWISE]
+    gaps = [(values[(i + 1) % 4] - values[i]) % 360.0 for i in range(4)]
+    if any(g == 0 for g in gaps) or abs(sum(gaps) - 360.0) > 1e-6:
+        shown = ", ".join(f"{d} {v:g}" for d, v in bearings.items())
+        raise CalibrationError(
+            f"the measured bearings do not grow clockwise from forward to right to backward to left ({shown}): "
+            f"turn the robot to its right from one direction to the next, and check the compass is mounted "
+            f"face up"
+        )
+    return bearings
+
+
+def hand_turner(drivers: DriverSet) -> Callable[[str], None]:
+    """An ``ask`` for :func:`measure_bearings` on the simulator: each call turns the simulated robot by
+    hand to the next map direction in clockwise order (forward, right, backward, left)."""
+    world = drivers.world
+    if world is None or not hasattr(world, "turn_by_hand"):
+        raise CalibrationError("only the simulator can turn the robot by itself; on a robot, turn it by hand")
+    directions: Iterator[str] = itertools.cycle(CLOCKWISE)
+
+    def ask(message: str) -> None:
+        world.turn_by_hand(_THETA[next(directions)])
+
+    return ask
+
+
+# --- compass ----------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class CompassCalibration:
+    """The result of a calibration spin: what to write to ``drivers.compass`` and how good it is.
+
+    ``offsets`` are the hard-iron offsets (x, y) in LSB; ``scales`` the soft-iron scales, normalised so
+    that both axes reach the mean half-range (their mean is not 1; only their ratio matters for the
+    heading). ``residual_deg`` is the RMS deviation of the corrected field from a circle, as heading
+    error (a radius off by 1 % is about 0.57°). ``before_deg`` is the largest heading change the new
+    calibration makes against the compass's current one: the error the robot had before.
+    """
+
+    offsets: tuple[float, float]
+    scales: tuple[float, float]
+    residual_deg: float
+    samples: int
+    before_deg: float
+    turned_deg: float
+    duration_s: float
+
+    def mission_values(self) -> dict[str, list[float]]:
+        """The ``drivers.compass`` keys for :func:`write_mission_values`."""
+        return {"offsets": list(self.offsets), "scales": list(self.scales)}
+
+    def report(self) -> list[str]:
+        """What ``btnav calibrate compass`` prints."""
+        return [
+            f"offsets [{self.offsets[0]:g}, {self.offsets[1]:g}]  scales [{self.scales[0]:g}, {self.scales[1]:g}]  "
+            f"({self.samples} samples in {self.duration_s:.1f} s, {self.turned_deg:.0f}° turned)",
+            f"heading error before: up to {self.before_deg:.1f}°; after: {self.residual_deg:.2f}° RMS",
+        ]
+
+
+def calibrate_compass(
+    drivers: DriverSet,
+    duration_s: float = 20.0,
+    pwm: float | None = None,
+    hz: float = 20.0,
+    *,
+    max_s: float | None = None,
+) -> CompassCalibration:
+    """Spin right in place at a low PWM collecting ``compass.read_raw()``, then fit hard- and soft-iron
+    corrections. The spin lasts ``duration_s`` or until the heading has turned through a full turn (plus
+    ``TURN_MARGIN_DEG``), whichever is later; the turn is counted from the compass itself, nothing else.
+
+    ``pwm`` None: :data:`DEFAULT_SPIN_PWM`. ``max_s`` (default 3 x ``duration_s``, at least
+    ``duration_s`` + 30 s) ends a spin that never completes a turn with a :class:`CalibrationError`.
+    The motors are stopped on every way out. Needs a compass with ``read_raw()``.
+    """
+    read_raw = getattr(drivers.compass, "read_raw", None)
+    if not callable(read_raw):
+        raise CalibrationError(
+            f"the compass driver {type(drivers.compass).__name__} has no read_raw(): compass calibration needs "
+            f"the raw magnetometer field (HMC5883L, QMC5883L or the simulator)"
+        )
+    _check_rate(hz)
+    if not (duration_s > 0 and math.isfinite(duration_s)):
+        raise ValueError(f"spin duration {duration_s} s must be a positive number")
+    pwm = DEFAULT_SPIN_PWM if pwm is None else float(pwm)
+    if not 0.0 < pwm <= 1.0:
+        raise ValueError(f"spin PWM {pwm} must be in (0, 1]")
+    limit_s = max_s if max_s is not None else max(3.0 * duration_s, duration_s + 30.0)
+
+    clock = drivers.clock
+    xs: list[float] = []
+    ys: list[float] = []
+    raw_error: str | None = None
+    turned = 0.0
+    last_heading: float | None = None
+    t0 = clock.now_s()
+    elapsed = 0.0
+    try:
+        drivers.motors.apply(Motion("right", pwm))
+        k = 0
+        while True:
+            k += 1
+            clock.wait_until(t0 + k / hz)
+            try:
+                raw = read_raw()
+            except OSError as exc:
+                raw, raw_error = None, str(exc)
+            if raw is not None:
+                xs.append(float(raw[0]))
+                ys.append(float(raw[1]))
+            try:
+                heading = drivers.compass.heading_deg()
+            except OSError:
+                heading = None
+            if heading is not None:
+                if last_heading is not None:
+                    turned += _signed_diff(heading, last_heading)
+                last_heading = heading
+            elapsed = clock.now_s() - t0
+            if elapsed >= duration_s and abs(turned) >= 360.0 + TURN_MARGIN_DEG:
+                break
+            if elapsed >= limit_s:
+                raise CalibrationError(
+                    f"the compass turned only {abs(turned):.0f}° of the 360° needed in {elapsed:.0f} s of spinning "
+                    f"right at PWM {pwm:g}: check that the robot turns (a higher --pwm?) and that the compass reads "
+                    f"(btnav sensors)"
+                )
+    finally:
+        drivers.motors.stop()
+
+    if len(xs) < MIN_FIELD_SAMPLES:
+        raise DriverError(
+            f"compass: only {len(xs)} raw field readings in {elapsed:.0f} s (at least {MIN_FIELD_SAMPLES} needed); "
+            f"last problem: {raw_error}"
+        )
+    half_x = (max(xs) - min(xs)) / 2.0
+    half_y = (max(ys) - min(ys)) / 2.0
+    if min(half_x, half_y) <= 0.0:
+        raise CalibrationError(
+            "the raw field did not change on one axis during the spin: the compass is not reading the field "
+            "(check it is mounted flat, away from the motors)"
+        )
+    offsets = ((max(xs) + min(xs)) / 2.0, (max(ys) + min(ys)) / 2.0)
+    mean_half = (half_x + half_y) / 2.0
+    scales = (mean_half / half_x, mean_half / half_y)
+    offsets = (round(offsets[0], 1), round(offsets[1], 1))
+    scales = (round(scales[0], 4), round(scales[1], 4))
+
+    radii = [math.hypot((x - offsets[0]) * scales[0], (y - offsets[1]) * scales[1]) for x, y in zip(xs, ys)]
+    radius = sum(radii) / len(radii)
+    residual = math.degrees(math.sqrt(sum(((r - radius) / radius) ** 2 for r in radii) / len(radii)))
+
+    old_offsets = tuple(getattr(drivers.compass, "offsets", (0.0, 0.0)))
+    old_scales = tuple(getattr(drivers.compass, "scales", (1.0, 1.0)))
+    before = 0.0
+    for x, y in zip(xs, ys):
+        new = math.atan2((y - offsets[1]) * scales[1], (x - offsets[0]) * scales[0])
+        old = math.atan2((y - old_offsets[1]) * old_scales[1], (x - old_offsets[0]) * old_scales[0])
+        before = max(before, abs(_signed_diff(math.degrees(new), math.degrees(old))))
+    return CompassCalibration(
+        offsets=offsets,
+        scales=scales,
+        residual_deg=residual,
+        samples=len(xs),
+        before_deg=before,
+        turned_deg=abs(turned),
+        duration_s=elapsed,
+    )
+
+
+# --- drive ------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class DriveCalibration:
+    """The result of a straight calibration run.
+
+    ``ticks_per_cell`` is what the wheels counted per cell of distance driven (the mean of the two
+    wheels); ``configured_ticks_per_cell`` what the mission's robot section says now, and
+    ``wheel_circumference_cm`` the circumference that would make it say ``ticks_per_cell`` (write it
+    to ``robot.wheel_circumference_cm``). ``drift_deg`` is the heading change over the run, signed
+    (positive: veered right), None when the compass could not be read. ``stop_reason`` is ``time`` or
+    why the run ended early.
+    """
+
+    ticks_left: int
+    ticks_right: int
+    distance_cm: float
+    ticks_per_cell: float
+    drift_deg: float | None
+    configured_ticks_per_cell: float
+    wheel_circumference_cm: float
+    driven_s: float
+    distance_source: str
+    stop_reason: str = "time"
+
+    def report(self) -> list[str]:
+        """What ``btnav calibrate drive`` prints."""
+        where = {"measured": "measured", "simulator": "the simulator's truth", "asked": "measured"}[
+            self.distance_source
+        ]
+        change = (self.ticks_per_cell / self.configured_ticks_per_cell - 1.0) * 100.0
+        lines = [
+            f"drove {self.distance_cm:g} cm ({where}) in {self.driven_s:.1f} s: "
+            f"{self.ticks_left} ticks left, {self.ticks_right} right",
+            f"ticks per cell {self.ticks_per_cell:.1f} (the mission says {self.configured_ticks_per_cell:.1f}, "
+            f"{change:+.1f} %); robot.wheel_circumference_cm {self.wheel_circumference_cm:g} would match",
+        ]
+        if self.drift_deg is None:
+            lines.append("drift: unknown (the compass could not be read)")
+        else:
+            side = "right" if self.drift_deg > 0 else "left" if self.drift_deg < 0 else "straight"
+            lines.append(f"drift {self.drift_deg:+.1f}° over the run (veers {side})")
+        if self.stop_reason != "time":
+            lines.append(f"stopped early: {self.stop_reason}")
+        return lines
+
+
+def report_bearings(measured: Mapping[str, float], current: Mapping[str, float] | None = None) -> list[str]:
+    """What ``btnav calibrate bearings`` prints: one line per direction, with the change from ``current``
+    (the mission's bearings) when given."""
+    lines = []
+    for direction, value in measured.items():
+        line = f"{direction:<8} {value:5.1f}°"
+        if current is not None and direction in current:
+            line += f"  (mission {current[direction]:g}°, {_signed_diff(value, current[direction]):+.1f}°)"
+        lines.append(line)
+    return lines
+
+
+def _mean_heading(drivers: DriverSet, hz: float) -> float | None:
+    readings, _ = _read_headings(drivers, DRIFT_SAMPLES, hz)
+    return circular_mean_deg(readings)[0] if readings else None
+
+
+def calibrate_drive(
+    drivers: DriverSet,
+    mission: Mission,
+    seconds: float = 3.0,
+    measured_cm: float | None = None,
+    hz: float = 20.0,
+    *,
+    measure: Callable[[str], float] | None = None,
+    settle_s: float = 0.5,
+) -> DriveCalibration:
+    """Drive forward at ``behaviour.forward_pwm`` for ``seconds`` (stopping early when the ultrasonic
+    sees something closer than ``behaviour.stop_margin_cm``), let the robot settle, and compare the
+    encoder ticks with the distance driven.
+
+    The distance is ``measured_cm`` when given (what the owner measured with a tape); otherwise, on the
+    simulator, the true displacement from ``drivers.world`` — the one place a calibration uses the
+    simulator's ground truth, standing in for the tape; otherwise ``measure(prompt)`` is called after
+    the run (the CLI asks the owner). The motors are stopped on every way out.
+    """
+    _check_rate(hz)
+    if not (seconds > 0 and math.isfinite(seconds)):
+        raise ValueError(f"drive time {seconds} s must be a positive number")
+    if measured_cm is not None and not (measured_cm > 0 and math.isfinite(measured_cm)):
+        raise ValueError(f"measured distance {measured_cm} cm must be a positive number")
+    world = drivers.world if measured_cm is None and callable(getattr(drivers.world, "pose", None)) else None
+    if measured_cm is None and world is None and measure is None:
+        raise CalibrationError(
+            "drive calibration on a robot needs the distance driven: measure it with a tape and pass it "
+            "(measured_cm / --distance-cm), or let it ask"
+        )
+    clock = drivers.clock
+    pwm = mission.behaviour.forward_pwm
+    stop_cm = mission.behaviour.stop_margin_cm
+
+    heading_before = _mean_heading(drivers, hz)
+    ticks_before = drivers.encoders.ticks()
+    pose_before = world.pose() if world is not None else None
+    stop_reason = "time"
+    t0 = clock.now_s()
+    try:
+        drivers.motors.apply(Motion("forward", pwm))
+        k = 0
+        while clock.now_s() - t0 < seconds:
+            k += 1
+            clock.wait_until(min(t0 + k / hz, t0 + seconds))
+            try:
+                ahead = drivers.rangefinder.range_cm()
+            except OSError:
+                ahead = None
+            if ahead is not None and ahead < stop_cm:
+                stop_reason = f"obstacle {ahead:.0f} cm ahead after {clock.now_s() - t0:.1f} s"
+                break
+    finally:
+        drivers.motors.stop()
+    driven_s = clock.now_s() - t0
+    clock.wait_until(clock.now_s() + settle_s)
+    ticks_after = drivers.encoders.ticks()
+    heading_after = _mean_heading(drivers, hz)
+
+    if measured_cm is not None:
+        distance, source = float(measured_cm), "measured"
+    elif world is not None:
+        x0, y0, _ = pose_before  # type: ignore[misc]
+        x1, y1, _ = world.pose()
+        distance, source = math.hypot(x1 - x0, y1 - y0), "simulator"
+    else:
+        assert measure is not None
+        distance, source = float(measure("how far did the robot drive, in cm (measure the straight line)? ")), "asked"
+        if not (distance > 0 and math.isfinite(distance)):
+            raise ValueError(f"measured distance {distance} cm must be a positive number")
+    left = int(ticks_after[0]) - int(ticks_before[0])
+    right = int(ticks_after[1]) - int(ticks_before[1])
+    mean_ticks = (left + right) / 2.0
+    if mean_ticks <= 0:
+        raise CalibrationError(
+            f"the encoders counted {left} (left) and {right} (right) ticks while driving forward for {driven_s:.1f} s: "
+            f"check the encoder wiring (btnav sensors shows the counts) and that the wheels turn"
+        )
+    if distance <= 0.5:
+        raise CalibrationError(
+            f"the robot moved only {distance:.1f} cm in {driven_s:.1f} s ({stop_reason}); give it room to drive"
+        )
+    per_rev = mission.robot.encoder_counts_per_rev * (2 if mission.robot.edges == "both" else 1)
+    drift = None
+    if heading_before is not None and heading_after is not None:
+        drift = round(_signed_diff(heading_after, heading_before), 2)
+    return DriveCalibration(
+        ticks_left=left,
+        ticks_right=right,
+        distance_cm=round(distance, 2),
+        ticks_per_cell=mean_ticks / distance * mission.cell_size_cm,
+        drift_deg=drift,
+        configured_ticks_per_cell=mission.ticks_per_cell,
+        wheel_circumference_cm=round(distance / mean_ticks * per_rev, 3),
+        driven_s=driven_s,
+        distance_source=source,
+        stop_reason=stop_reason,
+    )
+
+
+# --- writing values back into the mission file ------------------------------------------------------
+
+_PLAIN = re.compile(r"[A-Za-z_][A-Za-z0-9_./-]*\Z")
+_RESERVED = {"y", "n", "yes", "no", "on", "off", "true", "false", "null", "~"}
+
+
+def _scalar_text(value: Any) -> str:
+    """``value`` as YAML flow text that reads back as the same value."""
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise ValueError(f"cannot write the non-finite number {value} to a mission file")
+        return repr(value)
+    if isinstance(value, str):
+        if _PLAIN.match(value) and value.lower() not in _RESERVED:
+            return value
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_scalar_text(v) for v in value) + "]"
+    if isinstance(value, Mapping):
+        return "{" + ", ".join(f"{_scalar_text(str(k))}: {_scalar_text(v)}" for k, v in value.items()) + "}"
+    raise TypeError(f"cannot write a {type(value).__name__} to a mission file")
+
+
+def _is_null(node: yaml.Node) -> bool:
+    return isinstance(node, yaml.ScalarNode) and node.tag == "tag:yaml.org,2002:null"
+
+
+def _span_end(node: yaml.Node) -> int:
+    """Where ``node``'s own text ends. Block collections' end marks run on over trailing comments and
+    blank lines, so theirs is the end of their last item."""
+    if isinstance(node, yaml.CollectionNode) and not node.flow_style and node.value:
+        last = node.value[-1]
+        return _span_end(last[1] if isinstance(node, yaml.MappingNode) else last)
+    return node.end_mark.index
+
+
+def _find(mapping: yaml.MappingNode, key: str) -> tuple[yaml.Node, yaml.Node] | None:
+    for k, v in mapping.value:
+        if isinstance(k, yaml.ScalarNode) and k.value == key:
+            return k, v
+    return None
+
+
+class _Splicer:
+    """Text edits against the original string, applied back to front."""
+
+    def __init__(self, text: str) -> None:
+        self.text = text
+        self.newline = "\r\n" if "\r\n" in text else "\n"
+        self.unit = self._indent_unit()
+        self.edits: list[tuple[int, int, str]] = []
+
+    def _indent_unit(self) -> int:
+        """The file's indentation step: how far the first nested block mapping is indented (2 if none)."""
+        try:
+            root = yaml.compose(self.text, Loader=yaml.SafeLoader)
+        except yaml.YAMLError:
+            return 2
+        stack = [root] if isinstance(root, yaml.MappingNode) else []
+        while stack:
+            node = stack.pop(0)
+            for k, v in node.value:
+                if isinstance(v, yaml.MappingNode):
+                    if not v.flow_style and v.value and v.start_mark.column > k.start_mark.column:
+                        return v.start_mark.column - k.start_mark.column
+                    stack.append(v)
+        return 2
+
+    def replace(self, start: int, end: int, new: str) -> None:
+        self.edits.append((start, end, new))
+
+    def line_end(self, index: int) -> int:
+        """The start of the line after the one holding ``index - 1`` (the end of the text at the end)."""
+        if index > 0 and self.text[index - 1] == "\n":
+            return index
+        nl = self.text.find("\n", index)
+        return len(self.text) if nl < 0 else nl + 1
+
+    def colon_after(self, key: yaml.Node) -> int:
+        """The index just past the ``:`` that follows a key."""
+        i = self.text.index(":", key.end_mark.index)
+        return i + 1
+
+    def block_lines(self, key: str, value: Any, indent: int) -> str:
+        pad = " " * indent
+        if isinstance(value, Mapping) and value:
+            out = f"{pad}{_scalar_text(key)}:{self.newline}"
+            for k, v in value.items():
+                out += self.block_lines(str(k), v, indent + self.unit)
+            return out
+        return f"{pad}{_scalar_text(key)}: {_scalar_text(value)}{self.newline}"
+
+    def insert_lines(self, index: int, lines: str) -> None:
+        """Insert whole lines at ``index`` (a line start or the end of the text)."""
+        if index == len(self.text) and self.text and not self.text.endswith("\n"):
+            lines = self.newline + lines
+        self.replace(index, index, lines)
+
+    def result(self) -> str:
+        text = self.text
+        for start, end, new in sorted(self.edits, key=lambda e: (e[0], e[1]), reverse=True):
+            text = text[:start] + new + text[end:]
+        return text
+
+
+def _set_value(sp: _Splicer, key: yaml.Node, node: yaml.Node, value: Any, parent_flow: bool) -> None:
+    """Replace the value ``node`` (of mapping key ``key``) with ``value``, touching as little as possible."""
+    if isinstance(value, Mapping):
+        if isinstance(node, yaml.MappingNode):
+            _update_mapping(sp, node, value)
+            return
+        if _is_null(node) and node.start_mark.index == node.end_mark.index:
+            if parent_flow or not value:
+                sp.replace(sp.colon_after(key), sp.colon_after(key), " " + _scalar_text(value))
+            else:
+                lines = "".join(sp.block_lines(str(k), v, key.start_mark.column + sp.unit) for k, v in value.items())
+                sp.insert_lines(sp.line_end(sp.colon_after(key)), lines)
+            return
+    if (
+        isinstance(node, yaml.SequenceNode)
+        and isinstance(value, (list, tuple))
+        and len(node.value) == len(value)
+        and all(isinstance(item, yaml.ScalarNode) for item in node.value)
+        and not any(isinstance(v, (list, tuple, Mapping)) for v in value)
+    ):
+        for item, v in zip(node.value, value):
+            sp.replace(item.start_mark.index, item.end_mark.index, _scalar_text(v))
+        return
+    if isinstance(node, yaml.CollectionNode) and not node.flow_style:
+        # A block list or mapping becomes a flow value on the key's line.
+        sp.replace(sp.colon_after(key), _span_end(node), " " + _scalar_text(value))
+        return
+    if isinstance(node, yaml.ScalarNode) and node.start_mark.index == node.end_mark.index:
+        sp.replace(sp.colon_after(key), sp.colon_after(key), " " + _scalar_text(value))
+        return
+    if isinstance(node, yaml.ScalarNode) and node.style in ("|", ">"):
+        # A block scalar's text runs over the following lines: the new value goes on the key's line.
+        end = sp.line_end(node.end_mark.index)
+        sp.replace(sp.colon_after(key), end, " " + _scalar_text(value) + sp.newline)
+        return
+    sp.replace(node.start_mark.index, node.end_mark.index, _scalar_text(value))
+
+
+def _update_mapping(sp: _Splicer, mapping: yaml.MappingNode, values: Mapping[str, Any], *, root: bool = False) -> None:
+    """Set ``values`` in ``mapping``: existing keys get their value replaced, missing ones are appended
+    (after the last entry with the mapping's indentation, at the end of the file for the top level, or,
+    for a flow mapping, before its ``}``)."""
+    missing: dict[str, Any] = {}
+    for k, v in values.items():
+        entry = _find(mapping, str(k))
+        if entry is None:
+            missing[str(k)] = v
+        else:
+            _set_value(sp, entry[0], entry[1], v, mapping.flow_style)
+    if not missing:
+        return
+    if mapping.flow_style:
+        text = ", ".join(f"{_scalar_text(k)}: {_scalar_text(v)}" for k, v in missing.items())
+        if mapping.value:
+            sp.replace(_span_end(mapping.value[-1][1]), _span_end(mapping.value[-1][1]), ", " + text)
+        else:
+            sp.replace(mapping.start_mark.index + 1, mapping.start_mark.index + 1, text)
+        return
+    indent = mapping.value[0][0].start_mark.column if mapping.value else 0
+    lines = "".join(sp.block_lines(k, v, indent) for k, v in missing.items())
+    at = len(sp.text) if root or not mapping.value else sp.line_end(_span_end(mapping.value[-1][1]))
+    sp.insert_lines(at, lines)
+
+
+def _nest(path: Sequence[str], values: Mapping[str, Any]) -> dict[str, Any]:
+    out: dict[str, Any] = dict(values)
+    for key in reversed(path):
+        out = {key: out}
+    return out
+
+
+def update_yaml_mapping(text: str, section: str, values: Mapping[str, Any]) -> str:
+    """``text`` with the mapping at ``section`` (a dotted path, e.g. ``bearings`` or ``drivers.compass``)
+    holding ``values``; comments, layout and every other value are left as they were.
+
+    Existing keys keep their place and only their value text changes (a flow mapping stays a flow
+    mapping, a list keeps its style); missing keys are appended with the mapping's indentation; a
+    missing section is appended with its parents. Raises :class:`~btnav.errors.MissionError` when the
+    text is not YAML or a part of the path is not a mapping.
+    """
+    if not section or any(not part for part in section.split(".")):
+        raise ValueError(f"section {section!r} must be a dotted path of keys like 'drivers.compass'")
+    path = section.split(".")
+    try:
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark
+        raise MissionError(
+            f"YAML syntax: {exc.problem}", line=None if mark is None else mark.line + 1, field=section
+        ) from None
+    sp = _Splicer(text)
+    if root is None:
+        sp.insert_lines(len(text), "".join(sp.block_lines(k, v, 0) for k, v in _nest(path, values).items()))
+        return sp.result()
+    if not isinstance(root, yaml.MappingNode):
+        raise MissionError("the file is not a mapping of fields", line=root.start_mark.line + 1, field=section)
+    node: yaml.MappingNode = root
+    for i, part in enumerate(path):
+        entry = _find(node, part)
+        rest = _nest(path[i + 1 :], values)
+        if entry is None:
+            _update_mapping(sp, node, {part: rest}, root=i == 0)
+            return sp.result()
+        key_node, value_node = entry
+        if _is_null(value_node):
+            _set_value(sp, key_node, value_node, rest, node.flow_style)
+            return sp.result()
+        if not isinstance(value_node, yaml.MappingNode):
+            raise MissionError(
+                "expected a mapping of fields here, cannot set values in it",
+                line=value_node.start_mark.line + 1,
+                column=value_node.start_mark.column + 1,
+                field=".".join(path[: i + 1]),
+            )
+        node = value_node
+    _update_mapping(sp, node, values)
+    return sp.result()
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+def write_mission_values(path: str | Path, section: str, values: Mapping[str, Any]) -> None:
+    """Set ``values`` in the mapping ``section`` of the mission file at ``path`` (see
+    :func:`update_yaml_mapping`), check that the result still loads as a mission and reads back those
+    values, and replace the file atomically (a temporary file beside it, then ``os.replace``; the
+    file's permissions, BOM and line endings are kept). Raises MissionError and leaves the file as it
+    was when the result would not load.
+    """
+    target = Path(path).resolve()
+    label = str(path)
+    try:
+        data = target.read_bytes()
+    except FileNotFoundError:
+        raise MissionError("no such file; give the path of a mission YAML file", file=label) from None
+    except OSError as exc:
+        raise MissionError(f"cannot be read: {exc.strerror or exc}", file=label) from None
+    bom = data.startswith(codecs.BOM_UTF8)
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise MissionError("is not UTF-8 text; save it as UTF-8", file=label) from None
+    try:
+        new_text = update_yaml_mapping(text, section, values)
+    except MissionError as exc:
+        exc.file = label
+        raise
+    try:
+        read_back: Any = yaml.safe_load(new_text)
+    except yaml.YAMLError as exc:
+        raise MissionError(f"cannot read the file back: {exc}", file=label, field=section) from None
+    for part in section.split("."):
+        read_back = read_back.get(part) if isinstance(read_back, dict) else None
+    wanted = _plain(values)
+    if not isinstance(read_back, dict) or any(read_back.get(k) != v for k, v in wanted.items()):
+        raise MissionError(  # pragma: no cover - a bug in the splicer, never the user's doing
+            f"rewriting {section} did not give the values back ({read_back!r}); the file was not changed",
+            file=label,
+            field=section,
+        )
+
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write((codecs.BOM_UTF8 if bom else b"") + new_text.encode("utf-8"))
+            f.flush()
+            os.fsync(f.fileno())
+        with contextlib.suppress(OSError):
+            os.chmod(tmp, stat.S_IMODE(target.stat().st_mode))
+        try:
+            load_mission(tmp)
+        except MissionError as exc:
+            raise MissionError(
+                f"after setting {section} the mission would not load ({exc.message}); the file was not changed",
+                file=label,
+                line=exc.line,
+                column=exc.column,
+                field=exc.field,
+            ) from None
+        os.replace(tmp, target)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
