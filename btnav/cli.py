@@ -220,6 +220,89 @@ def cmd_map(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _tool_drivers(args: argparse.Namespace, mission: Mission):  # type: ignore[no-untyped-def]
+    """The driver set for a sensors / calibrate command; the simulator paced to the wall clock."""
+    from btnav.drivers import build_drivers
+
+    scenario = _load_scenario(args.scenario, mission)
+    if args.driver != "sim" and scenario is not None:
+        raise UsageError("--scenario describes a simulated world; it only goes with --driver sim")
+    options: dict = {"scenario": scenario, "seed": args.seed} if args.driver == "sim" else {}
+    return build_drivers(args.driver, mission, **options)
+
+
+def cmd_sensors(args: argparse.Namespace) -> int:
+    from btnav.sensors import probe, sample, watch
+
+    mission = load_mission(args.mission)
+    if args.probe:
+        print("\n".join(probe(args.bus if args.bus is not None else mission.drivers.compass.bus)))
+        return EXIT_OK
+    drivers = _tool_drivers(args, mission)
+    try:
+        if args.json:
+            _emit_json(sample(drivers))
+        else:
+            if args.driver == "sim":
+                from btnav.drivers.clock import PacedClock
+
+                drivers.clock = PacedClock(drivers.clock)
+            watch(drivers, sys.stdout, hz=args.hz, max_samples=args.count)
+    finally:
+        drivers.close()
+    return EXIT_OK
+
+
+def cmd_calibrate(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    from btnav import calibration as cal
+
+    mission = load_mission(args.mission)
+    drivers = _tool_drivers(args, mission)
+    try:
+        if args.what == "bearings":
+            ask = cal.hand_turner(drivers) if args.driver == "sim" else (lambda m: input(f"{m}, then press Enter "))
+            measured = cal.measure_bearings(drivers, ask, samples=args.samples, hz=args.hz)
+            lines, section, values = (
+                cal.report_bearings(measured, dataclasses.asdict(mission.bearings)),
+                "bearings",
+                measured,
+            )
+            data: dict = {"bearings": measured, "mission": dataclasses.asdict(mission.bearings)}
+        elif args.what == "compass":
+            result = cal.calibrate_compass(
+                drivers, duration_s=args.seconds or 20.0, pwm=args.pwm or mission.behaviour.turn_pwm, hz=args.hz
+            )
+            lines, section, values = result.report(), "drivers.compass", result.mission_values()
+            data = dataclasses.asdict(result)
+        else:
+            measure = None
+            if args.driver != "sim" and args.distance_cm is None:
+                input("clear the way ahead of the robot, then press Enter ")
+
+                def measure(prompt: str) -> float:
+                    return _positive_float(input(prompt))
+
+            drive = cal.calibrate_drive(
+                drivers, mission, seconds=args.seconds or 3.0, measured_cm=args.distance_cm, hz=args.hz, measure=measure
+            )
+            lines, section = drive.report(), "robot"
+            values = {"wheel_circumference_cm": round(drive.wheel_circumference_cm, 3)}
+            data = dataclasses.asdict(drive)
+    finally:
+        drivers.close()
+    if args.json:
+        _emit_json(data)
+    else:
+        print("\n".join(lines))
+    if args.write:
+        cal.write_mission_values(args.mission, section, values)
+        if not args.json:
+            print(f"written to {args.mission} ({section})")
+    return EXIT_OK
+
+
 def cmd_replay(args: argparse.Namespace) -> int:
     from btnav.replay import replay
 
@@ -351,6 +434,55 @@ def build_parser() -> argparse.ArgumentParser:
     when.add_argument("--tick", type=int, metavar="N", help="the tick to show (default: the last)")
     when.add_argument("--time", type=float, metavar="S", help="the first tick at or after S seconds")
     p.set_defaults(func=cmd_replay)
+
+    def tool_options(p: argparse.ArgumentParser) -> None:
+        _mission_arg(p)
+        p.add_argument("--driver", default="sim", help="driver set: sim (default), pi, or an installed plugin")
+        p.add_argument("--scenario", metavar="FILE", help="simulated world (sim only)")
+        p.add_argument("--seed", type=int, default=0, help="simulator seed (default 0)")
+        p.add_argument("--json", action="store_true", help="print the result as JSON")
+
+    p = sub.add_parser(
+        "sensors",
+        help="show live compass, ultrasonic and encoder readings",
+        description="Show the robot's sensors: heading, range and wheel ticks, refreshed on a "
+        "terminal (Ctrl-C to stop); --json prints one sample; --probe lists which compass "
+        "answers on the I2C bus, like i2cdetect.",
+    )
+    tool_options(p)
+    p.add_argument("--hz", type=_positive_float, default=5.0, help="refresh rate (default 5)")
+    p.add_argument("--count", type=int, metavar="N", help="stop after N samples")
+    p.add_argument("--probe", action="store_true", help="list the compasses that answer on the I2C bus")
+    p.add_argument("--bus", type=int, metavar="N", help="I2C bus to probe (default: the mission's)")
+    p.set_defaults(func=cmd_sensors)
+
+    p = sub.add_parser(
+        "calibrate",
+        help="measure bearings, compass offsets or ticks per cell",
+        description="Calibrate the robot for MISSION: 'bearings' measures the compass bearing of "
+        "each map direction (point the robot, press Enter; the paper's set-up step), 'compass' "
+        "spins slowly and finds hard-iron offsets and soft-iron scales, 'drive' drives a "
+        "measured distance and reports ticks per cell and drift. --write puts the result "
+        "into the mission file, keeping its comments and layout.",
+    )
+    p.add_argument("what", choices=["bearings", "compass", "drive"], help="what to calibrate")
+    tool_options(p)
+    p.add_argument("--write", action="store_true", help="write the result into the mission file")
+    p.add_argument("--hz", type=_positive_float, default=20.0, help="sampling rate (default 20)")
+    p.add_argument("--samples", type=int, default=20, help="bearings: readings averaged per direction (default 20)")
+    p.add_argument(
+        "--seconds",
+        type=_positive_float,
+        help="compass: spin at least this long (default 20); drive: drive this long (default 3)",
+    )
+    p.add_argument("--pwm", type=_positive_float, help="compass: spin PWM (default: the mission's turn_pwm)")
+    p.add_argument(
+        "--distance-cm",
+        type=_positive_float,
+        metavar="CM",
+        help="drive: the distance measured with a tape (default: asked after the run; the simulator knows it)",
+    )
+    p.set_defaults(func=cmd_calibrate)
 
     p = sub.add_parser(
         "schema",

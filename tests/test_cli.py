@@ -86,3 +86,38 @@ def test_schema_validates_examples_and_is_committed():
         jsonschema.validate(
             {"map": {"grid": "."}, "keypoints": {}, "start": "x", "bearings": {}, "behavior": {}}, schema
         )
+
+
+def test_calibrate_bearings_writes_back_on_the_simulator(tmp_path):
+    """`btnav calibrate bearings --write` on the simulator measures the bearings and keeps the file's comments."""
+    path = tmp_path / "m.yaml"
+    path.write_text((MISSIONS / "paper.yaml").read_text())
+    out = btnav("calibrate", "bearings", str(path), "--write")
+    assert out.returncode == 0, out.stderr
+    assert "forward" in out.stdout and "written to" in out.stdout
+    text = path.read_text()
+    assert "# The paper's heuristic figure" in text and btnav("check", str(path)).returncode == 0
+
+
+def test_calibrate_compass_and_drive_json(tmp_path):
+    """`btnav calibrate compass|drive --json` report offsets / ticks per cell on the simulator."""
+    compass = json.loads(btnav("calibrate", "compass", "missions/paper.yaml", "--json", "--seconds", "5").stdout)
+    assert len(compass["offsets"]) == 2 and compass["residual_deg"] < 1.0
+    drive = json.loads(btnav("calibrate", "drive", "missions/paper.yaml", "--json").stdout)
+    assert drive["ticks_per_cell"] == pytest.approx(59.8, rel=0.05)
+
+
+def test_sensors_json_sample():
+    """`btnav sensors --json` prints one sample of every sensor."""
+    data = json.loads(btnav("sensors", "missions/paper.yaml", "--json").stdout)
+    assert {"heading_deg", "range_cm", "ticks", "errors"} <= set(data)
+
+
+def test_pi_without_gpio_is_one_line():
+    """`--driver pi` on a machine without GPIO says what is missing, in one line, exit 2."""
+    import os
+
+    env = {k: v for k, v in os.environ.items() if not k.startswith("GPIOZERO")}
+    out = subprocess.run([sys.executable, "-m", "btnav", "run", "missions/paper.yaml", "--driver", "pi"],
+                         capture_output=True, text=True, cwd=REPO, env=env)
+    assert out.returncode == 2 and out.stderr.count("\n") == 1 and "pin factory" in out.stderr
