@@ -297,7 +297,9 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     else:
         print("\n".join(lines))
     if args.write:
-        cal.write_mission_values(args.mission, section, values)
+        from btnav.mission_edit import write_mission_values
+
+        write_mission_values(args.mission, section, values)
         if not args.json:
             print(f"written to {args.mission} ({section})")
     return EXIT_OK

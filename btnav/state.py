@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from btnav.atomic import replacing
 from btnav.errors import BtnavError
 from btnav.mission import Mission
 from btnav.planning.grid import CLOCKWISE, Cell
@@ -57,23 +57,8 @@ def default_state_path(mission: Mission, trace: str | None) -> Path:
 
 def save_state(path: str | Path, state: MissionState) -> None:
     """Write ``state`` to ``path`` atomically: temporary file, fsync, rename, fsync of the folder."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            json.dump(state.to_json(), f)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    dir_fd = os.open(path.parent, os.O_RDONLY)
-    try:
-        os.fsync(dir_fd)
-    finally:
-        os.close(dir_fd)
+    with replacing(path) as tmp:
+        tmp.write_text(json.dumps(state.to_json()), encoding="utf-8")
 
 
 def load_state(path: str | Path, mission: Mission) -> MissionState:

@@ -105,7 +105,7 @@ class Document:
 
         With ``numbers_as_names`` a key written as a whole number (``3: [0, 1]``) is the name "3".
         """
-        if _is_null(node):
+        if is_null(node):
             return {}
         if not isinstance(node, yaml.MappingNode):
             raise self.error(f"expected a mapping of fields, got {kind_of(node)}", node=node, field=path or None)
@@ -246,7 +246,7 @@ def convert(doc: Document, tp: Any, node: yaml.Node, path: str, meta: typing.Map
         return build(doc, tp, node, path)
     origin = typing.get_origin(tp)
     if origin is tuple:
-        items = doc.sequence(node, path) if not (optional and _is_null(node)) else None
+        items = doc.sequence(node, path) if not (optional and is_null(node)) else None
         if items is None:
             return None
         args = typing.get_args(tp)
@@ -302,7 +302,8 @@ def check_range(doc: Document, value: float, node: yaml.Node, path: str, meta: t
             raise doc.error(f"{value:g} is out of range; it must be {wanted}", node=node, field=path)
 
 
-def _is_null(node: yaml.Node) -> bool:
+def is_null(node: yaml.Node) -> bool:
+    """True for a YAML null (``~``, ``null`` or nothing)."""
     return isinstance(node, yaml.ScalarNode) and node.tag == "tag:yaml.org,2002:null"
 
 
