@@ -68,10 +68,17 @@ class Document:
         return root
 
     def _check_tags(self, node: yaml.Node) -> None:
-        """Refuse every non-plain tag (``!!python/object`` and friends): files are data, never code."""
-        stack = [node]
+        """Refuse every non-plain tag (``!!python/object`` and friends): files are data, never code.
+
+        Each node is visited once: an alias shares its anchor's node, so a "billion laughs" file of
+        nested aliases costs its size here, not its expansion.
+        """
+        stack, seen = [node], set()
         while stack:
             n = stack.pop()
+            if id(n) in seen:
+                continue
+            seen.add(id(n))
             if n.tag not in _PLAIN_TAGS:
                 raise self.error(f"the tag {n.tag!r} is not allowed; write plain YAML values", node=n)
             if isinstance(n, yaml.SequenceNode):

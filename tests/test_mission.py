@@ -237,3 +237,12 @@ def test_keypoints_named_by_numbers(write_mission):
     )
     m = load_mission(write_mission(text))
     assert m.keypoints == {"1": (0, 0), "2": (2, 3)} and m.start == "1"
+
+
+def test_alias_bomb_is_refused_quickly(write_mission):
+    """Nested aliases ("billion laughs") are walked once per node, not once per expansion."""
+    lines = ["a0: &a0 [x, x, x, x, x, x, x, x, x]"]
+    lines += [f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 9)}]" for i in range(1, 10)]
+    text = BASE + "\n".join(lines).replace("a0: &a0", "x0: &a0", 1) + "\nkeypoints2: *a9\n"
+    err = error_of(write_mission, text)
+    assert err.line == 12 and "unknown key" in err.message
