@@ -7,15 +7,14 @@ their fields' metadata and ``btnav schema`` generates the JSON Schema from the s
 from __future__ import annotations
 
 import hashlib
-from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-import numpy as np
 import yaml
 
 from btnav.errors import MissionError
+from btnav.planning.distances import distance_field
 from btnav.planning.grid import CLOCKWISE, Cell, Grid, GridSyntaxError, parse_rows
 from btnav.yamlspec import Document, build, did_you_mean, join, json_schema, kind_of, read_text, spec
 
@@ -58,7 +57,7 @@ class BehaviourConfig:
     """The tunables of the behaviour tree (defaults from the paper)."""
 
     heading_tolerance_deg: float = spec(
-        2.0, doc="aligned when the compass is within this of the bearing", exclusive_minimum=0, maximum=45
+        2.0, doc="aligned when the compass is within this of the bearing", exclusive_minimum=0, maximum=15
     )
     obstacle_range_cm: float = spec(
         100.0, doc="ultrasonic readings at or beyond this are not trusted (clear)", exclusive_minimum=0
@@ -225,15 +224,17 @@ def load_mission(path: str | Path) -> Mission:
     def node(name: str) -> yaml.Node | None:
         return entries[name][1] if name in entries else None
 
-    if (version := node("version")) is not None and doc.scalar(version, "version") != FORMAT_VERSION:
+    if (version := node("version")) is not None and (
+        type(value := doc.scalar(version, "version")) is not int or value != FORMAT_VERSION
+    ):
         raise doc.error(
             f"unsupported format version; this btnav reads version {FORMAT_VERSION}", node=version, field="version"
         )
     name = Path(path).stem
     if (name_node := node("name")) is not None:
         name = doc.scalar(name_node, "name")
-        if not isinstance(name, str) or not name.strip():
-            raise doc.error("expected a non-empty text", node=name_node, field="name")
+        if not isinstance(name, str) or not name.strip() or not name.isprintable():
+            raise doc.error("expected a non-empty name on one line", node=name_node, field="name")
     grid, cell_size_cm, map_digest = _load_map(doc, entries["map"][1])
     keypoints, keypoint_nodes = _load_keypoints(doc, entries["keypoints"][1], grid)
     start_node = entries["start"][1]
@@ -306,8 +307,14 @@ def load_grid(doc: Document, node: yaml.Node, path: str) -> tuple[Grid, bytes]:
         return _parse(
             rows,
             lambda r, c: MissionError(
-                "", file=str(map_path), line=r + 1, column=None if c is None else c + 1, field=join(path, "file")
-            ),
+                "",
+                file=str(map_path),
+                line=None if r is None else r + 1,
+                column=None if c is None else c + 1,
+                field=join(path, "file"),
+            )
+            if r is not None
+            else doc.error("", node=file_node, field=join(path, "file")),
             doc,
             file_node,
             join(path, "file"),
@@ -433,17 +440,9 @@ def _check_reachable(
     doc: Document, grid: Grid, keypoints: dict[str, Cell], nodes: dict[str, yaml.Node], start: str
 ) -> None:
     """Every key point must be reachable from the start by 4-connected moves over free cells."""
-    seen = np.zeros(grid.shape, dtype=bool)
-    seen[keypoints[start]] = True
-    queue = deque([keypoints[start]])
-    while queue:
-        cell = queue.popleft()
-        for n in grid.neighbours(cell):
-            if not seen[n]:
-                seen[n] = True
-                queue.append(n)
+    field = distance_field(grid, keypoints[start])
     for name, cell in keypoints.items():
-        if not seen[cell]:
+        if field[cell] < 0:
             raise doc.error(
                 f"{list(cell)} cannot be reached from {start!r} by forward / left / backward / right "
                 "moves over free cells",

@@ -13,7 +13,7 @@ import yaml
 
 from btnav.mission import Mission, load_grid
 from btnav.planning.grid import Cell, Grid
-from btnav.yamlspec import Document, build, convert, join, spec
+from btnav.yamlspec import Document, build, convert, is_null, join, spec
 
 
 @dataclass(frozen=True)
@@ -87,7 +87,7 @@ _TOP_FIELDS = ["world", "robot", "obstacles", "faults"]
 
 def load_scenario(path: str | Path, mission: Mission) -> Scenario:
     """Read and validate a scenario for ``mission``; every problem is a MissionError with file:line."""
-    doc = Document(path, "scenario")
+    doc = Document(path, "scenario", allow_empty=True)  # an empty scenario is the mission's world as it is
     entries = doc.mapping(doc.root, "")
     doc.unknown_keys(entries, _TOP_FIELDS, "")
     world = None
@@ -106,15 +106,23 @@ def load_scenario(path: str | Path, mission: Mission) -> Scenario:
     robot = build(doc, SimRobotConfig, entries["robot"][1], "robot") if "robot" in entries else SimRobotConfig()
     obstacles = tuple(
         _obstacle(doc, node, join("obstacles", i), truth)
-        for i, node in enumerate(doc.sequence(entries["obstacles"][1], "obstacles") if "obstacles" in entries else [])
+        for i, node in enumerate(_items(doc, entries, "obstacles"))
     )
     faults = []
-    for i, node in enumerate(doc.sequence(entries["faults"][1], "faults") if "faults" in entries else []):
+    for i, node in enumerate(_items(doc, entries, "faults")):
         fault = build(doc, Fault, node, join("faults", i))
         if fault.to_s is not None and fault.to_s < fault.from_s:
-            raise doc.error("to_s must not be before from_s", node=node, field=join("faults", i))
+            to_node = doc.mapping(node, join("faults", i))["to_s"][1]
+            raise doc.error("to_s must not be before from_s", node=to_node, field=join(join("faults", i), "to_s"))
         faults.append(fault)
     return Scenario(world=world, robot=robot, obstacles=obstacles, faults=tuple(faults), path=str(path))
+
+
+def _items(doc: Document, entries: dict[str, tuple[yaml.Node, yaml.Node]], key: str) -> list[yaml.Node]:
+    """The list under ``key``; missing or null is none."""
+    if key not in entries or is_null(entries[key][1]):
+        return []
+    return doc.sequence(entries[key][1], key)
 
 
 def _obstacle(doc: Document, node: yaml.Node, path: str, truth: Grid) -> Obstacle:
@@ -124,7 +132,7 @@ def _obstacle(doc: Document, node: yaml.Node, path: str, truth: Grid) -> Obstacl
         raise doc.error("give exactly one of 'cell: [row, col]' or 'walk: [[row, col], ...]'", node=node, field=path)
 
     def number(key: str, default: float | None, positive: bool = False) -> float | None:
-        if key not in entries:
+        if key not in entries or (default is None and is_null(entries[key][1])):
             return default
         value = convert(
             doc, float, entries[key][1], join(path, key), {"exclusive_minimum": 0} if positive else {"minimum": 0}

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
+import re
 import types
 import typing
 from collections.abc import Callable
@@ -36,15 +37,18 @@ def spec(default: object = None, *, doc: str, required: bool = False, **constrai
 class Document:
     """One YAML file, composed into nodes; raises :class:`MissionError` pointing into it."""
 
-    def __init__(self, path: str | Path, what: str = "mission") -> None:
+    def __init__(self, path: str | Path, what: str = "mission", allow_empty: bool = False) -> None:
         self.file = str(path)
         self.what = what
+        self.allow_empty = allow_empty
         self.text = read_text(Path(path), self.file, f"{what} YAML file")
         self.root = self._compose(self.text)
 
     def _compose(self, text: str) -> yaml.Node:
         try:
-            nodes = list(yaml.compose_all(text, Loader=yaml.SafeLoader))
+            nodes = list(yaml.compose_all(text, Loader=_LOADER))
+        except RecursionError:
+            raise self.error("the YAML is nested too deeply to be a " + self.what, line=1) from None
         except yaml.MarkedYAMLError as exc:
             mark = exc.problem_mark or exc.context_mark
             problem = exc.problem or str(exc)
@@ -53,6 +57,8 @@ class Document:
             raise self.error(f"YAML syntax: {problem}", mark=mark) from None
         except yaml.YAMLError as exc:
             raise self.error(f"YAML syntax: {exc}", line=1) from None
+        if not nodes and self.allow_empty:
+            return yaml.MappingNode("tag:yaml.org,2002:map", [], yaml.Mark(self.file, 0, 0, 0, None, None))
         if not nodes:
             raise self.error(f"the file is empty; a {self.what} is a YAML mapping of fields", line=1)
         if len(nodes) > 1:
@@ -99,8 +105,10 @@ class Document:
         """A MissionError at ``node`` (or ``mark``, or a 1-based ``line``) of this file."""
         mark = mark or (node.start_mark if node is not None else None)
         column = None
-        if mark is not None:
-            line, column = mark.line + 1, mark.column + 1
+        if mark is not None:  # counted in newlines, as editors and grep do (YAML also breaks at \r, \x85...)
+            index = min(mark.index, len(self.text))
+            start = self.text.rfind("\n", 0, index) + 1
+            line, column = self.text.count("\n", 0, index) + 1, index - start + 1
         return MissionError(message, file=self.file, line=line, column=column, field=field)
 
     # --- reading nodes --------------------------------------------------------------------------
@@ -144,9 +152,14 @@ class Document:
         if not isinstance(node, yaml.ScalarNode):
             raise self.error(f"expected a single value, got {kind_of(node)}", node=node, field=path)
         try:
-            return _CONSTRUCTOR.construct_object(node, deep=True)
+            value = _CONSTRUCTOR.construct_object(node, deep=True)
         except yaml.YAMLError as exc:
             raise self.error(f"cannot read the value: {exc}", node=node, field=path) from None
+        except ValueError:  # e.g. Python's limit on the digits of an int
+            raise self.error(f"the value is too long ({len(node.value)} characters)", node=node, field=path) from None
+        if isinstance(value, str) and node.style is None and _FLOAT_TEXT.match(value):
+            return float(value)  # YAML 1.1 reads 1e-3 as text; a user means the number
+        return value
 
     def unknown_keys(self, entries: dict[str, tuple[yaml.Node, yaml.Node]], known: list[str], path: str) -> None:
         for key, (key_node, _) in entries.items():
@@ -159,6 +172,9 @@ class Document:
 
 
 _CONSTRUCTOR = yaml.constructor.SafeConstructor()
+#: libyaml's parser when PyYAML has it (much faster on big files), else the pure-Python one.
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+_FLOAT_TEXT = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+\Z")
 
 
 def read_text(path: Path, label: str, what: str) -> str:
@@ -166,10 +182,10 @@ def read_text(path: Path, label: str, what: str) -> str:
     try:
         if path.is_dir():
             raise MissionError(f"is a directory; give the path of a {what}", file=label)
-        size = path.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise MissionError(f"is {size} bytes, over the {MAX_FILE_BYTES}-byte limit for a {what}", file=label)
-        data = path.read_bytes()
+        with path.open("rb") as f:  # read at most the limit: /dev/zero says its size is 0
+            data = f.read(MAX_FILE_BYTES + 1)
+        if len(data) > MAX_FILE_BYTES:
+            raise MissionError(f"is over the {MAX_FILE_BYTES}-byte limit for a {what}", file=label)
     except FileNotFoundError:
         raise MissionError(f"no such file; give the path of a {what}", file=label) from None
     except PermissionError:

@@ -195,7 +195,6 @@ FOUND = {
 }
 
 
-@pytest.mark.xfail(raises=(TypeError, RecursionError, ValueError), reason="found by bench/fuzz.py; see the QA report")
 @pytest.mark.parametrize("name", list(FOUND))
 def test_found_inputs_are_mission_errors(tmp_path: Path, name: str):
     """Inputs that escaped as TypeError / RecursionError / ValueError: each must be one MissionError."""

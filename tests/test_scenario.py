@@ -76,6 +76,13 @@ def test_full_scenario_loads(tmp_path: Path, mission: Mission):
     assert s.path == str(path)
 
 
+def test_empty_file_is_the_default_world(tmp_path: Path, mission: Mission):
+    """A scenario file with nothing (or only comments) in it is the mission's own world."""
+    path = tmp_path / "s.yaml"
+    path.write_text("# nothing happens today\n")
+    assert load_scenario(path, mission).obstacles == ()
+
+
 def test_empty_mapping_is_the_default_world(tmp_path: Path, mission: Mission):
     """A scenario of ``{}`` is the mission's own map with the default robot, no obstacles and no faults."""
     path = tmp_path / "scenario.yaml"
@@ -226,7 +233,6 @@ def test_fault_to_s_before_from_s(scenario_error):
     assert "before from_s" in exc.message
 
 
-@pytest.mark.xfail(reason="fault to_s < from_s is reported at faults[0], obstacles name obstacles[0].to_s")
 def test_fault_to_s_before_from_s_names_to_s(scenario_error):
     """Like an obstacle's, a fault's bad window names the to_s field."""
     exc = scenario_error("faults:\n  - {sensor: range, kind: none, from_s: 5, to_s: 2}\n")

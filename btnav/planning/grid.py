@@ -21,6 +21,7 @@ CLOCKWISE: tuple[str, ...] = ("forward", "right", "backward", "left")
 
 BLOCKED_CHARS = frozenset("#1")
 FREE_CHARS = frozenset(".0")
+_KNOWN = np.array([ord(c) for c in BLOCKED_CHARS | FREE_CHARS], dtype=np.uint32)
 
 
 def turn(direction: str, quarter_turns: int) -> str:
@@ -75,15 +76,14 @@ def parse_rows(rows: list[str], max_cells: int | None = None) -> np.ndarray:
         raise GridSyntaxError(
             f"the grid has {len(lines)} x {width} = {len(lines) * width} cells, over the limit of {max_cells}"
         )
-    for i, line in enumerate(lines):
-        for j, ch in enumerate(line):
-            if ch not in BLOCKED_CHARS and ch not in FREE_CHARS:
-                raise GridSyntaxError(
-                    f"unknown cell {ch!r} at row {i}, col {j}; use '.' or '0' for free, '#' or '1' for blocked",
-                    i,
-                    j,
-                )
-    raw = np.frombuffer("".join(lines).encode(), dtype=np.uint8).reshape(len(lines), width)
+    text = "".join(lines)
+    raw = np.frombuffer(text.encode("utf-32-le"), dtype=np.uint32).reshape(len(lines), width)
+    bad = ~np.isin(raw, _KNOWN)
+    if bad.any():
+        i, j = (int(v) for v in np.argwhere(bad)[0])
+        raise GridSyntaxError(
+            f"unknown cell {lines[i][j]!r} at row {i}, col {j}; use '.' or '0' for free, '#' or '1' for blocked", i, j
+        )
     return (raw == ord("#")) | (raw == ord("1"))
 
 
