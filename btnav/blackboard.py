@@ -3,9 +3,11 @@
 The runner writes the clock and the sensors; behaviours read them and write ``/cmd/motion``. A unit
 test does the runner's part by hand: :func:`reset`, write sensor keys, tick, read the command.
 
-Beyond DESIGN.md's table, three keys carry what the tree needs to remember between behaviours:
+Beyond DESIGN.md's table, four keys carry what the tree needs to remember between behaviours:
 ``/robot/offset_cm`` (the robot's (row, col) displacement from its cell's centre, from odometry, so
 that an overshoot or a stop mid-cell is made good on the next drive instead of piling up),
+``/robot/obstacle_seen`` (``(cell, direction, first_s, last_s)`` of the obstacle last seen ahead, so a
+wait that is interrupted by a missed echo goes on counting, and a missed echo is not taken for a clear way),
 ``/mission/fault`` (a sensor fault that ends the mission, with its reason) and ``/mission/events``
 (``(time_s, kind, detail)`` of each wait, blockage, replan and visit, for the report and the trace).
 """
@@ -30,6 +32,7 @@ TICKS = "/sensors/ticks"
 CELL = "/robot/cell"
 FACING = "/robot/facing"
 OFFSET_CM = "/robot/offset_cm"
+OBSTACLE_SEEN = "/robot/obstacle_seen"
 REMAINING = "/mission/remaining"
 VISITED = "/mission/visited"
 LEG = "/mission/leg"
@@ -53,6 +56,7 @@ def reset(mission: Mission) -> None:
         CELL: mission.start_cell,
         FACING: mission.start_facing,
         OFFSET_CM: (0.0, 0.0),
+        OBSTACLE_SEEN: None,
         REMAINING: [],
         VISITED: [],
         LEG: [],

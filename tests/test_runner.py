@@ -185,3 +185,25 @@ def test_trace_write_error_mid_run_stops_the_robot(write_mission, tmp_path):
     result = Runner(mission, drivers, trace=writer).run()
     assert result.status == "failure" and "No space left" in result.reason
     assert drivers.world.motion.action == "stop"
+
+
+def test_missed_echoes_do_not_let_the_robot_creep_into_a_person(write_mission):
+    """With one ping in five lost, a person who stays is still waited for, looked around and avoided."""
+    path = write_mission(CORRIDOR)
+    for seed in range(3):
+        _, result = run(path, "robot: {range_dropout: 0.2}\nobstacles:\n  - {cell: [0, 3], from_s: 0}\n", seed=seed)
+        assert result.status == "success", result.reason
+        assert result.collisions == 0 and result.replans >= 1 and result.obstacle_waits == 1
+
+
+def test_replanning_from_a_cell_once_seen_blocked(write_mission):
+    """A cell seen blocked, then driven into when it cleared, is no obstacle to replanning from it."""
+    path = write_mission(
+        CORRIDOR.replace("........\\n    .######.\\n    ........", ".......").replace("goal: [0, 7]", "goal: [0, 6]")
+    )
+    scenario = (
+        "robot: {compass_noise_deg: 0, range_noise_cm: 0}\nobstacles:\n"
+        "  - {cell: [0, 3], from_s: 0, to_s: 15}\n  - {cell: [0, 4], from_s: 0, to_s: 100}\n"
+    )
+    _, result = run(path, scenario)
+    assert result.status == "success", result.reason

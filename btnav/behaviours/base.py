@@ -14,6 +14,8 @@ from btnav.planning.grid import CLOCKWISE, DIRECTIONS, Cell, direction_between, 
 from btnav.planning.raycast import cone_distance, cone_offsets
 
 MAX_STEER_DEG = 12.0
+#: A missed echo this soon after an obstacle was seen on the same step is a dropout, not a clear way.
+ECHO_HOLD_S = 0.5
 #: A reading within this of what the static map explains is the map, not an obstacle.
 STATIC_MATCH_CM = 10.0
 
@@ -48,6 +50,19 @@ class MissionBehaviour(py_trees.behaviour.Behaviour):
             self.mission, self.get(bb.CELL), self.get(bb.OFFSET_CM), direction, self.get(bb.HEADING_DEG)
         )
         return reading < expected - STATIC_MATCH_CM
+
+    def note_obstacle(self, direction: str, now_s: float) -> None:
+        """Remember that the way ``direction`` from the robot's cell is blocked at ``now_s``."""
+        seen = self.recent_obstacle(direction, now_s)
+        first = seen[2] if seen is not None else now_s
+        self.put(bb.OBSTACLE_SEEN, (self.get(bb.CELL), direction, first, now_s))
+
+    def recent_obstacle(self, direction: str, now_s: float) -> tuple[Cell, str, float, float] | None:
+        """The obstacle seen on this same step within ``ECHO_HOLD_S``, if any."""
+        seen = self.get(bb.OBSTACLE_SEEN)
+        if seen is None or seen[0] != self.get(bb.CELL) or seen[1] != direction or now_s - seen[3] > ECHO_HOLD_S:
+            return None
+        return seen
 
     def command(self, action: str, pwm: float = 0.0) -> None:
         self.put(bb.MOTION, bb.STOP if action == "stop" else bb.Motion(action, pwm))  # type: ignore[arg-type]

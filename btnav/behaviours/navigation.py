@@ -44,7 +44,7 @@ class PlanPath(MissionBehaviour):
     def update(self) -> Status:
         here: Cell = self.get(bb.CELL)
         goal = self.mission.keypoints[self.target]
-        avoid = active_blocked(self.get(bb.BLOCKED), self.get(bb.NOW_S))
+        avoid = [c for c in active_blocked(self.get(bb.BLOCKED), self.get(bb.NOW_S)) if c != here]
         path = astar(self.mission.grid, here, goal, blocked=avoid) if avoid else None
         path = path or astar(self.mission.grid, here, goal)
         if path is None:
@@ -114,8 +114,8 @@ class DriveOneCell(MissionBehaviour):
     of the last cell and any distance driven before a stop, so errors do not pile up along a leg.
     """
 
-    READS = (bb.TICKS, bb.RANGE_CM, bb.HEADING_DEG, bb.LEG, bb.CELL, bb.OFFSET_CM, bb.NOW_S)
-    WRITES = (bb.MOTION, bb.CELL, bb.OFFSET_CM, bb.FAULT)
+    READS = (bb.TICKS, bb.RANGE_CM, bb.HEADING_DEG, bb.LEG, bb.CELL, bb.OFFSET_CM, bb.NOW_S, bb.OBSTACLE_SEEN)
+    WRITES = (bb.MOTION, bb.CELL, bb.OFFSET_CM, bb.FAULT, bb.OBSTACLE_SEEN)
 
     def __init__(self, mission: Mission, name: str = "Drive one cell") -> None:
         super().__init__(name, mission)
@@ -166,8 +166,14 @@ class DriveOneCell(MissionBehaviour):
         reading = self.get(bb.RANGE_CM)
         if self.way_blocked(reading, left, direction):
             self.command("stop")
+            self.note_obstacle(direction, now)
             self.feedback_message = f"blocked ahead of {self.get(bb.CELL)} facing {direction}: {reading:.0f} cm"
             return Status.FAILURE
+        if reading is None and self.recent_obstacle(direction, now) is not None:
+            self.command("stop")
+            self.last_motion_s = now  # holding still on purpose, not stuck wheels
+            self.feedback_message = f"no echo just after an obstacle ahead of {self.get(bb.CELL)}: holding"
+            return Status.RUNNING
         if now - self.last_motion_s >= self.mission.behaviour.encoder_timeout_s:
             self.command("stop")
             reason = f"encoders report no motion for {now - self.last_motion_s:.1f} s driving to {cell}"

@@ -13,6 +13,7 @@ from btnav.behaviours.base import (
     mark_blocked,
     next_step,
 )
+from btnav.errors import PlanningError
 from btnav.mission import Mission
 from btnav.planning.grid import Cell, step, turn
 from btnav.planning.route import replan
@@ -21,16 +22,21 @@ from btnav.planning.route import replan
 class ObstacleWait(MissionBehaviour):
     """Stopped, RUNNING while the way ahead is blocked; SUCCESS when it clears; FAILURE after the wait."""
 
-    READS = (bb.RANGE_CM, bb.HEADING_DEG, bb.LEG, bb.CELL, bb.OFFSET_CM, bb.NOW_S, bb.EVENTS)
-    WRITES = (bb.MOTION, bb.EVENTS)
+    READS = (bb.RANGE_CM, bb.HEADING_DEG, bb.LEG, bb.CELL, bb.OFFSET_CM, bb.NOW_S, bb.EVENTS, bb.OBSTACLE_SEEN)
+    WRITES = (bb.MOTION, bb.EVENTS, bb.OBSTACLE_SEEN)
 
     def __init__(self, mission: Mission, name: str = "Wait for obstacle") -> None:
         super().__init__(name, mission)
         self.since_s = 0.0
 
     def initialise(self) -> None:
-        self.since_s = self.get(bb.NOW_S)
-        self.put(bb.EVENTS, [*self.get(bb.EVENTS), (self.since_s, "wait", str(self.get(bb.CELL)))])
+        """Start the wait, or go on with one a missed echo interrupted a moment ago."""
+        now = self.get(bb.NOW_S)
+        ahead = next_step(self.get(bb.LEG), self.get(bb.CELL))
+        seen = self.recent_obstacle(ahead[1], now) if ahead is not None else None
+        self.since_s = seen[2] if seen is not None else now
+        if seen is None or seen[2] == seen[3]:  # a new wait, not the same one resumed
+            self.put(bb.EVENTS, [*self.get(bb.EVENTS), (now, "wait", str(self.get(bb.CELL)))])
 
     def update(self) -> Status:
         self.command("stop")
@@ -43,6 +49,7 @@ class ObstacleWait(MissionBehaviour):
         if not self.way_blocked(self.get(bb.RANGE_CM), to_go, step_ahead[1]):
             self.feedback_message = f"way to {step_ahead[0]} clear after {waited:.1f} s"
             return Status.SUCCESS
+        self.note_obstacle(step_ahead[1], self.get(bb.NOW_S))
         limit = self.mission.behaviour.obstacle_wait_s
         if waited >= limit:
             self.feedback_message = f"{step_ahead[0]} still blocked after {waited:.1f} s"
@@ -137,8 +144,9 @@ class TryBack(TryTurn):
 class Replan(MissionBehaviour):
     """Avoid the blocked cell ahead for ``blocked_ttl_s`` and re-solve the unvisited key points from here.
 
-    Rewrites ``/mission/remaining`` (new order, home last) and ``/mission/leg``; FAILURE naming every key
-    point the blockages cut off (the tree then waits and retries: blockages expire).
+    Rewrites ``/mission/remaining`` (new order, home last) and ``/mission/leg``. Key points the blockages
+    cut off are put off until the others are visited (blockages expire); FAILURE, naming them, only when
+    none of the remaining key points can be reached now (the tree then waits and retries).
     """
 
     READS = (bb.CELL, bb.LEG, bb.NOW_S, bb.BLOCKED, bb.REMAINING, bb.EVENTS)
@@ -157,24 +165,33 @@ class Replan(MissionBehaviour):
             self.put(bb.BLOCKED, blocked)
         home = self.mission.start
         names = [n for n in self.get(bb.REMAINING) if n != home] + [home]
-        route = replan(
-            self.mission.grid,
-            active_blocked(blocked, now),
-            here,
-            {n: self.mission.keypoints[n] for n in names},
-            home,
-            method="auto",
-            seed=self.mission.planner.seed,
-        )
+        avoid = [c for c in active_blocked(blocked, now) if c != here]  # the robot's own cell is not in its way
+        try:
+            route = replan(
+                self.mission.grid,
+                avoid,
+                here,
+                {n: self.mission.keypoints[n] for n in names},
+                home,
+                method="auto",
+                seed=self.mission.planner.seed,
+            )
+        except PlanningError as exc:
+            self.feedback_message = str(exc)
+            return Status.FAILURE
         self.put(bb.EVENTS, [*self.get(bb.EVENTS), (now, "replan", ",".join(route.order))])
+        reachable = [n for n in route.order if n != home]
+        cut_off = [n for n in route.unreachable if n != home]
         if route.unreachable:
             self.put(bb.EVENTS, [*self.get(bb.EVENTS), (now, "unreachable", ", ".join(route.unreachable))])
+        if not route.legs or (route.unreachable and not reachable):
             cut = ahead[0] if ahead else here
             self.feedback_message = f"from {here} cannot reach {', '.join(route.unreachable)} with {cut} blocked"
             return Status.FAILURE
-        self.put(bb.REMAINING, [*route.order])
+        self.put(bb.REMAINING, [*reachable, *cut_off, home])
         self.put(bb.LEG, list(route.legs[0].path))
-        self.feedback_message = f"new order {' -> '.join(route.order)} ({route.length} cells)"
+        later = f"; later: {', '.join(cut_off)}" if cut_off else ""
+        self.feedback_message = f"new order {' -> '.join(route.order)} ({route.length} cells){later}"
         return Status.SUCCESS
 
 

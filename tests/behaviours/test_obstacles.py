@@ -122,3 +122,28 @@ def test_retry_until_timeout(mission):
     assert tick(retry, now_s=100.0) == Status.SUCCESS
     assert tick(retry, now_s=1800.0) == Status.FAILURE
     assert "(0, 3)" in retry.feedback_message and bb.get(bb.MOTION) == bb.STOP
+
+
+def test_replan_puts_a_cut_off_keypoint_last():
+    """A key point the blockage cuts off waits until the reachable ones are visited, home still last."""
+    m = corridor_mission(["......", "##.###", "##.###"], home=(0, 0), a=(0, 5), b=(2, 2))
+    bb.reset(m)
+    set_leg((0, 2), (1, 2), (2, 2))  # on the way down to b; (1, 2) is blocked, the only way in
+    bb.put(bb.REMAINING, ["b", "a", "home"])
+    replan = Replan(m)
+    assert tick(replan, now_s=0.0) == Status.SUCCESS
+    assert bb.get(bb.REMAINING) == ["a", "b", "home"]
+    assert bb.get(bb.LEG)[-1] == (0, 5)
+    assert "later: b" in replan.feedback_message
+
+
+def test_replan_from_a_cell_marked_blocked_does_not_crash():
+    """A robot standing in a cell it once saw blocked can still replan from it."""
+    m = corridor_mission(["......."], home=(0, 0), goal=(0, 6))
+    bb.reset(m)
+    set_leg((0, 3), (0, 4), (0, 5), (0, 6))
+    bb.put(bb.BLOCKED, {(0, 3): 100.0})
+    bb.put(bb.REMAINING, ["goal", "home"])
+    replan = Replan(m)
+    assert tick(replan, now_s=1.0) == Status.FAILURE  # (0, 4) ahead is now blocked too: goal cut off
+    assert "goal" in replan.feedback_message
