@@ -198,9 +198,9 @@ def test_missed_echoes_do_not_let_the_robot_creep_into_a_person(write_mission):
 
 def test_replanning_from_a_cell_once_seen_blocked(write_mission):
     """A cell seen blocked, then driven into when it cleared, is no obstacle to replanning from it."""
-    path = write_mission(
-        CORRIDOR.replace("........\\n    .######.\\n    ........", ".......").replace("goal: [0, 7]", "goal: [0, 6]")
-    )
+    one_row = CORRIDOR.replace("    ........\n    .######.\n    ........\n", "    .......\n")
+    assert one_row != CORRIDOR
+    path = write_mission(one_row.replace("goal: [0, 7]", "goal: [0, 6]"))
     scenario = (
         "robot: {compass_noise_deg: 0, range_noise_cm: 0}\nobstacles:\n"
         "  - {cell: [0, 3], from_s: 0, to_s: 15}\n  - {cell: [0, 4], from_s: 0, to_s: 100}\n"
