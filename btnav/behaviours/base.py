@@ -18,6 +18,8 @@ MAX_STEER_DEG = 12.0
 ECHO_HOLD_S = 0.5
 #: A reading within this of what the static map explains is the map, not an obstacle.
 STATIC_MATCH_CM = 10.0
+#: A wall ahead read this far from where dead reckoning puts it corrects the robot's position.
+WALL_FIX_MIN_CM = 3.0
 
 
 class MissionBehaviour(py_trees.behaviour.Behaviour):
@@ -114,9 +116,15 @@ def is_blocked(mission: Mission, range_cm: float | None, to_go_cm: float) -> boo
 
 
 def static_range_cm(
-    mission: Mission, cell: Cell, offset_cm: tuple[float, float], direction: str, heading_deg: float | None
+    mission: Mission,
+    cell: Cell,
+    offset_cm: tuple[float, float],
+    direction: str,
+    heading_deg: float | None,
+    centre_only: bool = False,
 ) -> float:
-    """What the ultrasonic would read with only the static map around: the nearest wall in its cone.
+    """What the ultrasonic would read with only the static map around: the nearest wall in its cone
+    (or, with ``centre_only``, straight ahead).
 
     The cone is widened by the heading tolerance on each side, for the robot is only that well aligned.
     """
@@ -126,10 +134,33 @@ def static_range_cm(
     theta = 90.0 * CLOCKWISE.index(direction) + skew
     cone = mission.robot.ultrasonic_cone_deg + 2 * mission.behaviour.heading_tolerance_deg
     reach = mission.behaviour.obstacle_range_cm + size
+    rays = [0.0] if centre_only else cone_offsets(cone, size, reach)
     grid = mission.grid
-    return cone_distance(
-        grid.blocked.ravel(), grid.rows, grid.cols, size, x, y, theta, cone_offsets(cone, size, reach), reach
-    )
+    return cone_distance(grid.blocked.ravel(), grid.rows, grid.cols, size, x, y, theta, rays, reach)
+
+
+def wall_fix_cm(
+    mission: Mission,
+    reading: float | None,
+    cell: Cell,
+    offset_cm: tuple[float, float],
+    direction: str,
+    heading_deg: float | None,
+) -> float:
+    """How much further along ``direction`` the robot is than it believes, from a wall square ahead.
+
+    Encoder slip and a compass bias make dead reckoning drift; a wall face straight ahead (the nearest
+    thing in the whole cone, so not a corner seen at an angle) read within ``STATIC_MATCH_CM`` of where
+    the map puts it says by how much. Differences under ``WALL_FIX_MIN_CM`` are sensor noise: 0.
+    """
+    if reading is None or reading >= mission.behaviour.obstacle_range_cm:
+        return 0.0
+    ahead = static_range_cm(mission, cell, offset_cm, direction, heading_deg, centre_only=True)
+    cone = static_range_cm(mission, cell, offset_cm, direction, heading_deg)
+    error = ahead - reading
+    if ahead - cone > 2.0 or not WALL_FIX_MIN_CM <= abs(error) <= STATIC_MATCH_CM:
+        return 0.0
+    return error
 
 
 def mark_blocked(blocked: dict[Cell, float], cells: Iterable[Cell], until_s: float) -> dict[Cell, float]:

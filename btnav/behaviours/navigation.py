@@ -16,6 +16,7 @@ from btnav.behaviours.base import (
     next_step,
     signed_error_deg,
     steer_deg,
+    wall_fix_cm,
 )
 from btnav.mission import Mission
 from btnav.planning.astar import astar
@@ -132,7 +133,18 @@ class DriveOneCell(MissionBehaviour):
         self.along_cm = 0.0
         self.step = next_step(self.get(bb.LEG), self.get(bb.CELL))
         if self.step is not None:
-            self.to_go_cm = distance_to_go_cm(self.mission, self.get(bb.OFFSET_CM), self.step[1])
+            direction = self.step[1]
+            fix = wall_fix_cm(
+                self.mission,
+                self.get(bb.RANGE_CM),
+                self.get(bb.CELL),
+                self.get(bb.OFFSET_CM),
+                direction,
+                self.get(bb.HEADING_DEG),
+            )
+            if fix:  # standing still, a wall ahead says where the robot really is along this line
+                self._moved(fix, direction)
+            self.to_go_cm = distance_to_go_cm(self.mission, self.get(bb.OFFSET_CM), direction)
 
     def _odometry(self, ticks: float, direction: str) -> None:
         """Dead-reckon the ticks since the last update along the compass heading into the offset."""
