@@ -3,7 +3,9 @@
 The runner writes the clock and the sensors; behaviours read them and write ``/cmd/motion``. A unit
 test does the runner's part by hand: :func:`reset`, write sensor keys, tick, read the command.
 
-Beyond DESIGN.md's table, four keys carry what the tree needs to remember between behaviours:
+Beyond DESIGN.md's table, ``/sensors/failing`` (the runner's set of sensors whose driver raised this
+tick: "compass", "range", "encoders" — a None there is a fault, not "no echo") and four keys carry what
+the tree needs to remember between behaviours:
 ``/robot/offset_cm`` (the robot's (row, col) displacement from its cell's centre, from odometry, so
 that an overshoot or a stop mid-cell is made good on the next drive instead of piling up),
 ``/robot/obstacle_seen`` (``(cell, direction, first_s, last_s)`` of the obstacle last seen ahead, so a
@@ -29,6 +31,7 @@ NOW_S = "/clock/now_s"
 HEADING_DEG = "/sensors/heading_deg"
 RANGE_CM = "/sensors/range_cm"
 TICKS = "/sensors/ticks"
+FAILING = "/sensors/failing"
 CELL = "/robot/cell"
 FACING = "/robot/facing"
 OFFSET_CM = "/robot/offset_cm"
@@ -44,7 +47,6 @@ MOTION = "/cmd/motion"
 SENSOR_KEYS = (HEADING_DEG, RANGE_CM, TICKS)
 
 
-
 def reset(mission: Mission) -> None:
     """Clear the py_trees blackboard and write the state a mission starts from."""
     py_trees.blackboard.Blackboard.clear()
@@ -53,6 +55,7 @@ def reset(mission: Mission) -> None:
         HEADING_DEG: None,
         RANGE_CM: None,
         TICKS: (0, 0),
+        FAILING: frozenset(),
         CELL: mission.start_cell,
         FACING: mission.start_facing,
         OFFSET_CM: (0.0, 0.0),

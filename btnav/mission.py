@@ -70,7 +70,9 @@ class BehaviourConfig:
     )
     forward_pwm: float = spec(0.6, doc="PWM duty cycle when driving forward", exclusive_minimum=0, maximum=1)
     turn_pwm: float = spec(0.3, doc="PWM duty cycle when turning in place", exclusive_minimum=0, maximum=1)
-    compass_timeout_s: float = spec(2.0, doc="heading unreadable this long: the step fails", minimum=0)
+    compass_timeout_s: float = spec(
+        2.0, doc="compass (or a failing ultrasonic) unreadable this long: the mission fails", minimum=0
+    )
     encoder_timeout_s: float = spec(
         2.0,
         doc="driving forward with no encoder ticks this long: the mission fails (stuck wheels)",
@@ -306,15 +308,17 @@ def load_grid(doc: Document, node: yaml.Node, path: str) -> tuple[Grid, bytes]:
         rows = text.splitlines()
         return _parse(
             rows,
-            lambda r, c: MissionError(
-                "",
-                file=str(map_path),
-                line=None if r is None else r + 1,
-                column=None if c is None else c + 1,
-                field=join(path, "file"),
-            )
-            if r is not None
-            else doc.error("", node=file_node, field=join(path, "file")),
+            lambda r, c: (
+                MissionError(
+                    "",
+                    file=str(map_path),
+                    line=None if r is None else r + 1,
+                    column=None if c is None else c + 1,
+                    field=join(path, "file"),
+                )
+                if r is not None
+                else doc.error("", node=file_node, field=join(path, "file"))
+            ),
             doc,
             file_node,
             join(path, "file"),

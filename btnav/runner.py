@@ -92,9 +92,14 @@ class Runner:
         if resume is not None:
             self.elapsed_s = resume.elapsed_s
             remaining = resume.remaining
-            for key, value in ((bb.VISITED, list(resume.visited)), (bb.REMAINING, list(resume.remaining)),
-                               (bb.CELL, resume.cell), (bb.FACING, resume.facing), (bb.BLOCKED, dict(resume.blocked)),
-                               (bb.NOW_S, resume.elapsed_s)):
+            for key, value in (
+                (bb.VISITED, list(resume.visited)),
+                (bb.REMAINING, list(resume.remaining)),
+                (bb.CELL, resume.cell),
+                (bb.FACING, resume.facing),
+                (bb.BLOCKED, dict(resume.blocked)),
+                (bb.NOW_S, resume.elapsed_s),
+            ):
                 bb.put(key, value)
             self.result.resumed_visits = len(resume.visited)
         self.root = create_mission_tree(mission, remaining)
@@ -119,11 +124,13 @@ class Runner:
             ),
         )
 
-    def _read(self, read: Callable[[], Any]) -> Any:
+    def _read(self, read: Callable[[], Any], sensor: str, failing: set[str]) -> Any:
+        """One sensor reading; a DriverError is None, a counted fault, and ``sensor`` in ``failing``."""
         try:
             return read()
         except DriverError:
             self.result.sensor_faults += 1
+            failing.add(sensor)
             return None
 
     def run(self) -> RunResult:
@@ -132,7 +139,7 @@ class Runner:
         guard = Watchdog(d.motors.stop, 3 * self.period_s) if self.watchdog else None
         t0 = d.clock.now_s() - self.elapsed_s  # mission time continues across a resume
         ticks = (0, 0)
-        zero = self._read(d.encoders.ticks)
+        zero = self._read(d.encoders.ticks, "encoders", set())
         base = zero if zero is not None else (0, 0)
         reason = "interrupted"
         now = self.elapsed_s
@@ -143,13 +150,15 @@ class Runner:
                 i = 0
                 while True:
                     now = d.clock.now_s() - t0
-                    raw = self._read(d.encoders.ticks)
+                    failing: set[str] = set()
+                    raw = self._read(d.encoders.ticks, "encoders", failing)
                     if raw is not None:
                         ticks = (raw[0] - base[0], raw[1] - base[1])
                     _STORE[bb.NOW_S] = now
-                    _STORE[bb.HEADING_DEG] = heading = self._read(d.compass.heading_deg)
-                    _STORE[bb.RANGE_CM] = range_cm = self._read(d.rangefinder.range_cm)
+                    _STORE[bb.HEADING_DEG] = heading = self._read(d.compass.heading_deg, "compass", failing)
+                    _STORE[bb.RANGE_CM] = range_cm = self._read(d.rangefinder.range_cm, "range", failing)
                     _STORE[bb.TICKS] = ticks
+                    _STORE[bb.FAILING] = frozenset(failing)
                     cell, visits = _STORE[bb.CELL], len(_STORE[bb.VISITED])
                     self.root.tick_once()
                     motion = _STORE[bb.MOTION]

@@ -105,8 +105,7 @@ def load_scenario(path: str | Path, mission: Mission) -> Scenario:
     truth = world or mission.grid
     robot = build(doc, SimRobotConfig, entries["robot"][1], "robot") if "robot" in entries else SimRobotConfig()
     obstacles = tuple(
-        _obstacle(doc, node, join("obstacles", i), truth)
-        for i, node in enumerate(_items(doc, entries, "obstacles"))
+        _obstacle(doc, node, join("obstacles", i), truth) for i, node in enumerate(_items(doc, entries, "obstacles"))
     )
     faults = []
     for i, node in enumerate(_items(doc, entries, "faults")):

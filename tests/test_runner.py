@@ -207,3 +207,18 @@ def test_replanning_from_a_cell_once_seen_blocked(write_mission):
     )
     _, result = run(path, scenario)
     assert result.status == "success", result.reason
+
+
+def test_failing_ultrasonic_stops_the_robot_then_it_goes_on(write_mission):
+    """While the ultrasonic's driver fails the robot stands still; a short fault, then it goes on."""
+    path = write_mission(CORRIDOR)
+    scenario = "faults:\n  - {sensor: range, kind: error, from_s: 1, to_s: 2.5}\nobstacles:\n  - {cell: [0, 3], from_s: 0}\n"
+    _, result = run(path, scenario)
+    assert result.status == "success" and result.collisions == 0 and result.sensor_faults > 0
+
+
+def test_dead_ultrasonic_fails_the_mission_with_a_reason(write_mission):
+    """An ultrasonic whose driver keeps failing ends the mission with that reason, motors stopped."""
+    path = write_mission(CORRIDOR)
+    _, result = run(path, "faults:\n  - {sensor: range, kind: error, from_s: 1}\n")
+    assert result.status == "failure" and "ultrasonic failing" in result.reason and result.collisions == 0

@@ -115,7 +115,17 @@ class DriveOneCell(MissionBehaviour):
     of the last cell and any distance driven before a stop, so errors do not pile up along a leg.
     """
 
-    READS = (bb.TICKS, bb.RANGE_CM, bb.HEADING_DEG, bb.LEG, bb.CELL, bb.OFFSET_CM, bb.NOW_S, bb.OBSTACLE_SEEN)
+    READS = (
+        bb.TICKS,
+        bb.RANGE_CM,
+        bb.HEADING_DEG,
+        bb.LEG,
+        bb.CELL,
+        bb.OFFSET_CM,
+        bb.NOW_S,
+        bb.OBSTACLE_SEEN,
+        bb.FAILING,
+    )
     WRITES = (bb.MOTION, bb.CELL, bb.OFFSET_CM, bb.FAULT, bb.OBSTACLE_SEEN)
 
     def __init__(self, mission: Mission, name: str = "Drive one cell") -> None:
@@ -125,12 +135,14 @@ class DriveOneCell(MissionBehaviour):
         self.last_motion_s = 0.0
         self.to_go_cm = 0.0
         self.along_cm = 0.0
+        self.blind_since_s: float | None = None
         self.step: tuple[Cell, str] | None = None
 
     def initialise(self) -> None:
         self.start_ticks = self.last_ticks = mean_ticks(self.get(bb.TICKS))
         self.last_motion_s = self.get(bb.NOW_S)
         self.along_cm = 0.0
+        self.blind_since_s = None
         self.step = next_step(self.get(bb.LEG), self.get(bb.CELL))
         if self.step is not None:
             direction = self.step[1]
@@ -181,6 +193,19 @@ class DriveOneCell(MissionBehaviour):
             self.note_obstacle(direction, now)
             self.feedback_message = f"blocked ahead of {self.get(bb.CELL)} facing {direction}: {reading:.0f} cm"
             return Status.FAILURE
+        if "range" in self.get(bb.FAILING):  # the sensor failed: the way ahead is unknown, not clear
+            self.command("stop")
+            self.last_motion_s = now
+            self.blind_since_s = now if self.blind_since_s is None else self.blind_since_s
+            blind = now - self.blind_since_s
+            if blind >= self.mission.behaviour.compass_timeout_s:
+                reason = f"ultrasonic failing for {blind:.1f} s at {self.get(bb.CELL)}"
+                self.put(bb.FAULT, reason)
+                self.feedback_message = reason
+                return Status.FAILURE
+            self.feedback_message = f"ultrasonic failing: waiting {blind:.1f} s"
+            return Status.RUNNING
+        self.blind_since_s = None
         if reading is None and self.recent_obstacle(direction, now) is not None:
             self.command("stop")
             self.last_motion_s = now  # holding still on purpose, not stuck wheels

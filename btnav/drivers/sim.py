@@ -617,7 +617,14 @@ class SimWorld:
         if key == self._range_key:
             return self._range_true
         hit = cone_distance(
-            self._solid, self._rows, self._cols, self._cs, self._x, self._y, self._theta, self._ray_offsets,
+            self._solid,
+            self._rows,
+            self._cols,
+            self._cs,
+            self._x,
+            self._y,
+            self._theta,
+            self._ray_offsets,
             self._range_limit,
         )
         self._range_key = key
