@@ -21,3 +21,20 @@ def write_mission(tmp_path: Path):
         return path
 
     return write
+
+
+class InterruptingClock:
+    """A clock that passes waits through to ``inner`` until the ``n``-th, which raises Ctrl-C."""
+
+    def __init__(self, inner: object, n: int) -> None:
+        self.inner = inner
+        self.n = n
+
+    def now_s(self) -> float:
+        return self.inner.now_s()  # type: ignore[attr-defined, no-any-return]
+
+    def wait_until(self, t_s: float) -> None:
+        self.n -= 1
+        if self.n <= 0:
+            raise KeyboardInterrupt
+        self.inner.wait_until(t_s)  # type: ignore[attr-defined]

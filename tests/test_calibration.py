@@ -26,6 +26,7 @@ from btnav.mission_edit import write_mission_values
 from btnav.motion import STOP
 from btnav.planning.grid import Grid
 from btnav.scenario import Fault, Scenario, SimRobotConfig
+from tests.conftest import InterruptingClock
 from tests.test_mission_edit import BLOCK_MISSION, comment_lines, copy_paper
 
 CELL = 60.96
@@ -58,23 +59,6 @@ def world_of(drivers: DriverSet) -> SimWorld:
 
 def angle_error(a: float, b: float) -> float:
     return abs((a - b + 180.0) % 360.0 - 180.0)
-
-
-class InterruptingClock:
-    """A clock that passes waits through to the simulator until the ``n``-th, which raises Ctrl-C."""
-
-    def __init__(self, inner: object, n: int) -> None:
-        self.inner = inner
-        self.n = n
-
-    def now_s(self) -> float:
-        return self.inner.now_s()  # type: ignore[attr-defined, no-any-return]
-
-    def wait_until(self, t_s: float) -> None:
-        self.n -= 1
-        if self.n <= 0:
-            raise KeyboardInterrupt
-        self.inner.wait_until(t_s)  # type: ignore[attr-defined]
 
 
 # --- bearings -----------------------------------------------------------------------------------

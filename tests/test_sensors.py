@@ -15,6 +15,7 @@ from btnav.mission import Bearings, Mission
 from btnav.planning.grid import Grid
 from btnav.scenario import Fault, Scenario, SimRobotConfig
 from btnav.sensors import format_sample, probe, sample, watch
+from tests.conftest import InterruptingClock
 
 CELL = 60.96
 QUIET = SimRobotConfig(compass_noise_deg=0.0, range_noise_cm=0.0)
@@ -37,23 +38,6 @@ def drivers(*faults: Fault, robot: SimRobotConfig = QUIET) -> DriverSet:
 class TTY(io.StringIO):
     def isatty(self) -> bool:
         return True
-
-
-class InterruptingClock:
-    """Passes waits through until the ``n``-th, which raises Ctrl-C."""
-
-    def __init__(self, inner: object, n: int) -> None:
-        self.inner = inner
-        self.n = n
-
-    def now_s(self) -> float:
-        return self.inner.now_s()  # type: ignore[attr-defined, no-any-return]
-
-    def wait_until(self, t_s: float) -> None:
-        self.n -= 1
-        if self.n <= 0:
-            raise KeyboardInterrupt
-        self.inner.wait_until(t_s)  # type: ignore[attr-defined]
 
 
 # --- sample -------------------------------------------------------------------------------------

@@ -53,6 +53,7 @@ Modelling choices, in the mission's words:
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -537,6 +538,19 @@ class SimWorld:
                 return f
         return None
 
+    def _under_fault(self, sensor: str, faults: tuple[Fault, ...], value: Any, last: Any) -> tuple[Any, Any]:
+        """``(reading, new last reading)`` under the sensor's active fault, if any: ``error`` raises,
+        ``none`` reads nothing, ``stuck`` repeats the last reading from before the fault."""
+        f = self._fault(faults) if faults else None
+        if f is None:
+            return value, value
+        if f.kind == "error":
+            raise self._raise(sensor, f)
+        if f.kind == "none":
+            return None, None
+        held = value if last is _NEVER else last
+        return held, held
+
     def _raise(self, sensor: str, f: Fault) -> DriverError:
         until = "the end" if f.to_s is None else f"{f.to_s:g} s"
         return DriverError(
@@ -560,18 +574,7 @@ class SimWorld:
             v = heading_from_field(x, y, offsets=self.compass_offsets, scales=self.compass_scales)
         if v >= 360.0:
             v = 0.0
-        if self._compass_faults:
-            f = self._fault(self._compass_faults)
-            if f is not None:
-                if f.kind == "error":
-                    raise self._raise("compass", f)
-                if f.kind == "none":
-                    self._last_compass = None
-                    return None
-                if self._last_compass is _NEVER:
-                    self._last_compass = v
-                return self._last_compass  # type: ignore[return-value]
-        self._last_compass = v
+        v, self._last_compass = self._under_fault("compass", self._compass_faults, v, self._last_compass)
         return v
 
     def raw_field(self, bearing_deg: float) -> tuple[int, int, int]:
@@ -589,18 +592,7 @@ class SimWorld:
         v: tuple[int, int, int] | None = self.raw_field(
             self.true_heading_bearing() + self._bias + self._compass_noise * z
         )
-        if self._compass_faults:
-            f = self._fault(self._compass_faults)
-            if f is not None:
-                if f.kind == "error":
-                    raise self._raise("compass", f)
-                if f.kind == "none":
-                    self._last_raw = None
-                    return None
-                if self._last_raw is _NEVER:
-                    self._last_raw = v
-                return self._last_raw  # type: ignore[return-value]
-        self._last_raw = v
+        v, self._last_raw = self._under_fault("compass", self._compass_faults, v, self._last_raw)
         return v
 
     def turn_by_hand(self, theta_deg: float) -> None:
@@ -642,18 +634,7 @@ class SimWorld:
         else:
             v = d - self._offset + self._range_noise * z
             v = None if v > RANGE_MAX_CM else max(v, 0.0)
-        if self._range_faults:
-            f = self._fault(self._range_faults)
-            if f is not None:
-                if f.kind == "error":
-                    raise self._raise("range", f)
-                if f.kind == "none":
-                    self._last_range = None
-                    return None
-                if self._last_range is _NEVER:
-                    self._last_range = v
-                return self._last_range  # type: ignore[return-value]
-        self._last_range = v
+        v, self._last_range = self._under_fault("range", self._range_faults, v, self._last_range)
         return v
 
     def read_ticks(self) -> tuple[int, int]:
