@@ -118,6 +118,11 @@ def test_pi_without_gpio_is_one_line():
     import os
 
     env = {k: v for k, v in os.environ.items() if not k.startswith("GPIOZERO")}
-    out = subprocess.run([sys.executable, "-m", "btnav", "run", "missions/paper.yaml", "--driver", "pi"],
-                         capture_output=True, text=True, cwd=REPO, env=env)
+    out = subprocess.run(
+        [sys.executable, "-m", "btnav", "run", "missions/paper.yaml", "--driver", "pi"],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        env=env,
+    )
     assert out.returncode == 2 and out.stderr.count("\n") == 1 and "pin factory" in out.stderr

@@ -19,8 +19,13 @@ MISSION = str(MISSIONS / "paper.yaml")
 
 
 def start(*args: str) -> subprocess.Popen[str]:
-    return subprocess.Popen([sys.executable, "-m", "btnav", "run", MISSION, *args], cwd=REPO, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    return subprocess.Popen(
+        [sys.executable, "-m", "btnav", "run", MISSION, *args],
+        cwd=REPO,
+        text=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
 
 
 def wait_for(path, timeout_s: float = 20.0) -> None:
@@ -40,8 +45,12 @@ def test_kill_9_then_resume_visits_each_keypoint_once(tmp_path, moment):
     proc.send_signal(signal.SIGKILL)
     proc.communicate()
     saved = json.loads(state.read_text())
-    resumed = subprocess.run([sys.executable, "-m", "btnav", "run", MISSION, "--state", str(state), "--resume",
-                              "--json"], cwd=REPO, capture_output=True, text=True)
+    resumed = subprocess.run(
+        [sys.executable, "-m", "btnav", "run", MISSION, "--state", str(state), "--resume", "--json"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+    )
     if saved["done"]:  # the first half got home before the kill
         assert resumed.returncode == 2 and "already finished" in resumed.stderr
         visited = saved["visited"]
@@ -100,13 +109,21 @@ def test_state_write_is_atomic(tmp_path):
 
 def test_resume_without_state_is_one_line(tmp_path):
     """--resume with no checkpoint exits 2 with one line."""
-    out = subprocess.run([sys.executable, "-m", "btnav", "run", MISSION, "--state", str(tmp_path / "none.json"),
-                          "--resume"], cwd=REPO, capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "btnav", "run", MISSION, "--state", str(tmp_path / "none.json"), "--resume"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+    )
     assert out.returncode == 2 and out.stderr.count("\n") == 1 and "no saved progress" in out.stderr
 
 
 def test_trace_write_error_stops_with_a_reason(tmp_path):
     """A trace that cannot be written (a full disk) is refused before the robot moves."""
-    out = subprocess.run([sys.executable, "-m", "btnav", "run", MISSION, "--trace", "/dev/full"], cwd=REPO,
-                         capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "btnav", "run", MISSION, "--trace", "/dev/full"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+    )
     assert out.returncode == 2 and "trace" in out.stderr and "Traceback" not in out.stderr

@@ -212,7 +212,9 @@ def test_replanning_from_a_cell_once_seen_blocked(write_mission):
 def test_failing_ultrasonic_stops_the_robot_then_it_goes_on(write_mission):
     """While the ultrasonic's driver fails the robot stands still; a short fault, then it goes on."""
     path = write_mission(CORRIDOR)
-    scenario = "faults:\n  - {sensor: range, kind: error, from_s: 1, to_s: 2.5}\nobstacles:\n  - {cell: [0, 3], from_s: 0}\n"
+    scenario = (
+        "faults:\n  - {sensor: range, kind: error, from_s: 1, to_s: 2.5}\nobstacles:\n  - {cell: [0, 3], from_s: 0}\n"
+    )
     _, result = run(path, scenario)
     assert result.status == "success" and result.collisions == 0 and result.sensor_faults > 0
 

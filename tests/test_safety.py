@@ -59,8 +59,9 @@ def sim_with_motors(motors: RecordingMotors) -> tuple:
     mission = load_mission(MISSIONS / "paper.yaml")
     sim = build_sim_drivers(mission)
     motors.inner = sim.motors
-    drivers = DriverSet(compass=sim.compass, rangefinder=sim.rangefinder, encoders=sim.encoders, motors=motors,
-                        clock=sim.clock)
+    drivers = DriverSet(
+        compass=sim.compass, rangefinder=sim.rangefinder, encoders=sim.encoders, motors=motors, clock=sim.clock
+    )
     return mission, drivers
 
 
