@@ -61,8 +61,8 @@ class PlanPath(MissionBehaviour):
 class AlignHeading(MissionBehaviour):
     """Turn in place until the compass is within tolerance of the next step's measured bearing."""
 
-    READS = (bb.HEADING_DEG, bb.LEG, bb.CELL, bb.NOW_S, bb.OFFSET_CM)
-    WRITES = (bb.MOTION, bb.FACING, bb.FAULT)
+    READS = (bb.HEADING_DEG, bb.RANGE_CM, bb.LEG, bb.CELL, bb.NOW_S, bb.OFFSET_CM, bb.OBSTACLE_SEEN)
+    WRITES = (bb.MOTION, bb.FACING, bb.FAULT, bb.OBSTACLE_SEEN)
 
     def __init__(self, mission: Mission, name: str = "Align heading") -> None:
         super().__init__(name, mission)
@@ -86,6 +86,8 @@ class AlignHeading(MissionBehaviour):
             )
             self.turner = Turner(self.mission, target % 360.0, now)
         state, action, value = self.turner.step(self.get(bb.HEADING_DEG), now)
+        if state in ("aligned", "turning") and abs(value) <= self.mission.robot.ultrasonic_cone_deg / 2:
+            self._look_ahead(step[1], now)  # nearly facing the step: what the sensor sees is in the way
         target = self.turner.target_deg
         if state == "aligned":
             self.command("stop")
@@ -106,6 +108,12 @@ class AlignHeading(MissionBehaviour):
             f"compass unreadable: waiting {value:.1f} / {self.mission.behaviour.compass_timeout_s:g} s"
         )
         return Status.RUNNING
+
+
+    def _look_ahead(self, direction: str, now: float) -> None:
+        to_go = distance_to_go_cm(self.mission, self.get(bb.OFFSET_CM), direction)
+        if self.way_blocked(self.get(bb.RANGE_CM), to_go, direction):
+            self.note_obstacle(direction, now)
 
 
 class DriveOneCell(MissionBehaviour):
