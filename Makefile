@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: run test bench lint clean graphviz
+.PHONY: run test bench fuzz soak lint clean graphviz
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
@@ -33,6 +33,14 @@ test: $(VENV)/.installed-dev graphviz
 bench: $(VENV)/.installed-dev
 	$(BIN)/pip install --quiet -e '.[bench]'
 	$(BIN)/python -m bench
+
+# The hypothesis fuzz tests of the loaders, 25 times larger: over 10,000 missions and 10,000 scenarios.
+fuzz: $(VENV)/.installed-dev
+	BTNAV_FUZZ_SCALE=25 $(BIN)/pytest -q tests/test_mission_fuzz.py tests/test_fuzz_loaders.py
+
+# 1,000 random missions and scenarios on the simulator: outcomes, reasons, crashes, collisions.
+soak: $(VENV)/.installed-dev
+	$(BIN)/python -m bench.soak --count 1000
 
 lint: $(VENV)/.installed-dev
 	$(BIN)/ruff check .

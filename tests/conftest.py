@@ -2,11 +2,21 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
+#: ``make fuzz`` runs the hypothesis fuzz tests this many times larger (over 10,000 files each way).
+FUZZ_SCALE = int(os.environ.get("BTNAV_FUZZ_SCALE", "1"))
+
+
+def fuzz_examples(n: int) -> int:
+    """How many hypothesis examples a fuzz test runs: ``n`` normally, ``n * BTNAV_FUZZ_SCALE`` in ``make fuzz``."""
+    return n * FUZZ_SCALE
+
+
 MISSIONS = REPO / "missions"
 SHARED_DATA = REPO.parent / "shared" / "data"
 

@@ -19,7 +19,7 @@ from btnav.drivers.sim import build_sim_drivers
 from btnav.errors import MissionError
 from btnav.mission import Mission, load_mission
 from btnav.scenario import load_scenario
-from tests.conftest import MISSIONS, REPO
+from tests.conftest import MISSIONS, REPO, fuzz_examples
 
 SCENARIOS = sorted((MISSIONS / "scenarios").glob("*.yaml"))
 SCENARIO_TEXTS = [p.read_text() for p in SCENARIOS] + [
@@ -124,21 +124,21 @@ scenario_docs = st.fixed_dictionaries(
 )
 
 
-@settings(FUZZ, max_examples=120)
+@settings(FUZZ, max_examples=fuzz_examples(120))
 @given(doc=values)
 def test_arbitrary_yaml_is_a_scenario_or_a_mission_error(tmp_path_factory, doc):
     """Arbitrary YAML data as a scenario never escapes as anything but a one-line MissionError."""
     check(scratch(tmp_path_factory), yaml.safe_dump(doc).encode(), mission("mall"))
 
 
-@settings(FUZZ, max_examples=200)
+@settings(FUZZ, max_examples=fuzz_examples(200))
 @given(doc=scenario_docs, target=st.sampled_from(["mall", "paper", "restaurant"]))
 def test_structured_scenarios_load_or_explain(tmp_path_factory, doc, target):
     """Scenarios over the real fields, with cells on and off the map, load into a simulator or fail clearly."""
     check(scratch(tmp_path_factory), yaml.safe_dump(doc).encode(), mission(target))
 
 
-@settings(FUZZ, max_examples=200)
+@settings(FUZZ, max_examples=fuzz_examples(200))
 @given(base=st.sampled_from(SCENARIO_TEXTS), data=st.data())
 def test_mutated_scenarios(tmp_path_factory, base, data):
     """Shipped scenarios with characters deleted, replaced or inserted never crash the loader."""
@@ -163,7 +163,7 @@ def test_mutated_scenarios(tmp_path_factory, base, data):
     check(scratch(tmp_path_factory), text.encode("utf-8", "surrogatepass"), mission(target))
 
 
-@settings(FUZZ, max_examples=60)
+@settings(FUZZ, max_examples=fuzz_examples(60))
 @given(raw=st.binary(max_size=200))
 def test_random_bytes_as_a_scenario(tmp_path_factory, raw):
     """Random bytes are refused with a MissionError (or, rarely, are a valid scenario)."""

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from btnav.errors import MissionError
 from btnav.mission import load_mission
-from tests.conftest import MISSIONS
+from tests.conftest import MISSIONS, fuzz_examples
 
 EXAMPLES = [p.read_text() for p in sorted(MISSIONS.glob("*.yaml")) if "file:" not in p.read_text()]
 
@@ -33,14 +33,14 @@ def load_text(tmp_path_factory, text: str) -> None:
         assert "\n" not in str(exc)
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=fuzz_examples(150), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(doc=documents)
 def test_arbitrary_yaml_documents(tmp_path_factory, doc):
     """Arbitrary YAML data never escapes as anything but a MissionError."""
     load_text(tmp_path_factory, yaml.safe_dump(doc))
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=fuzz_examples(300), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(base=st.sampled_from(EXAMPLES), data=st.data())
 def test_mutated_example_missions(tmp_path_factory, base, data):
     """Example missions with characters deleted, replaced or inserted never crash the loader."""
@@ -60,7 +60,7 @@ def test_mutated_example_missions(tmp_path_factory, base, data):
     load_text(tmp_path_factory, text)
 
 
-@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=fuzz_examples(100), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(raw=st.binary(max_size=200))
 def test_random_bytes(tmp_path_factory, raw):
     """Random bytes are refused cleanly."""
