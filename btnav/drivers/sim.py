@@ -84,6 +84,8 @@ RANGE_MAX_CM = 400.0
 CONE_DEG = 15.0
 #: Distance between the two wheels, for the encoder counts of a turn in place.
 TRACK_WIDTH_CM = 15.0
+#: Radius of the robot's body: a walker never steps into a cell this close to the robot's centre.
+BODY_RADIUS_CM = 15.0
 #: Horizontal strength of the simulated raw magnetometer field (Earth's ~0.28 G at 1090 LSB/G), and its z.
 FIELD_LSB = 300.0
 FIELD_Z_LSB = -300
@@ -337,6 +339,8 @@ class SimWorld:
                     self._t = t_stop
             if self._t >= self._next_event:
                 self._process_events()
+        if self._n_waiting:  # the robot moved: a walker waiting at its side may go on
+            self._retry_waiting()
 
     def _rotate(self, t_end: float) -> None:
         dt = t_end - self._t
@@ -473,7 +477,7 @@ class SimWorld:
             return
         if m.index + 1 < len(m.walk):
             target = m.walk[m.index + 1]
-            if target == robot:
+            if target == robot or self._touches_robot(target):
                 m.waiting = True
                 m.next_t = _INF if m.to_s is None else m.to_s
                 return
@@ -489,6 +493,14 @@ class SimWorld:
             m.next_t = nxt
         else:
             self._leave(m)
+
+    def _touches_robot(self, cell: Cell) -> bool:
+        """True when the robot's body (a disc of ``BODY_RADIUS_CM``) reaches into ``cell``: people do
+        not step onto a robot, nor into the spot right in front of it."""
+        cs = self._cs
+        nx = min(max(self._x, cell[1] * cs), (cell[1] + 1) * cs)
+        ny = min(max(self._y, cell[0] * cs), (cell[0] + 1) * cs)
+        return (nx - self._x) ** 2 + (ny - self._y) ** 2 < BODY_RADIUS_CM * BODY_RADIUS_CM
 
     def _leave(self, m: _Mover) -> None:
         if m.index >= 0 and not m.gone:

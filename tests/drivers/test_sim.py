@@ -302,7 +302,8 @@ def test_a_walker_with_to_s_stays_on_its_last_cell_until_then() -> None:
 
 
 def test_a_walker_waits_while_the_robot_is_in_its_next_cell() -> None:
-    """A walker due to step into the robot's cell waits until the robot leaves, and its later steps shift."""
+    """A walker due to step into the robot's cell waits until the robot's body is clear of it (its later
+    steps shift by the wait)."""
     walk = ((2, 0), (2, 1), (2, 2), (2, 3))
     drivers = make_drivers(
         make_mission(home=(2, 2), facing="backward"), obstacles=(Obstacle(walk=walk, from_s=0.0, step_s=1.0),)
@@ -310,16 +311,18 @@ def test_a_walker_waits_while_the_robot_is_in_its_next_cell() -> None:
     world = world_of(drivers)
     drivers.clock.wait_until(3.0)
     assert world.obstacle_cells() == {(2, 1)}
-    run(drivers, Motion("forward", 0.6), 3.55)  # the robot's centre leaves (2, 2) at 3 + 30.48 / 60 s
+    run(drivers, Motion("forward", 0.6), 3.55)  # the centre left (2, 2) at 3 + 30.48 / 60 s ...
     assert world.cell() == (3, 2)
-    left_at = 3.0 + 0.5 * CELL / 60.0
+    assert world.obstacle_cells() == {(2, 1)}  # ... but the body still reaches back into it
+    run(drivers, Motion("forward", 0.6), 3.8)  # 17.5 cm past the edge: more than BODY_RADIUS_CM
+    stepped_at = 3.8
     assert world.obstacle_cells() == {(2, 2)}
     drivers.motors.stop()
-    drivers.clock.wait_until(left_at + 0.99)
+    drivers.clock.wait_until(stepped_at + 0.99)
     assert world.obstacle_cells() == {(2, 2)}
-    drivers.clock.wait_until(left_at + 1.01)
+    drivers.clock.wait_until(stepped_at + 1.01)
     assert world.obstacle_cells() == {(2, 3)}
-    drivers.clock.wait_until(left_at + 2.01)
+    drivers.clock.wait_until(stepped_at + 2.01)
     assert world.obstacle_cells() == set()
 
 
