@@ -103,6 +103,12 @@ def load_scenario(path: str | Path, mission: Mission) -> Scenario:
                 field="world",
             )
     truth = world or mission.grid
+    if world is not None and not world.is_free(mission.start_cell):
+        raise doc.error(
+            f"the world has a wall on the start cell {list(mission.start_cell)}; the robot starts there",
+            node=entries["world"][1],
+            field="world",
+        )
     robot = build(doc, SimRobotConfig, entries["robot"][1], "robot") if "robot" in entries else SimRobotConfig()
     obstacles = tuple(
         _obstacle(doc, node, join("obstacles", i), truth) for i, node in enumerate(_items(doc, entries, "obstacles"))

@@ -340,3 +340,9 @@ def test_mall_crowd_has_walkers_and_standers():
     assert any(len(o.walk) > 1 and o.step_s for o in scenario.obstacles)
     assert any(len(o.walk) == 1 for o in scenario.obstacles)
     assert scenario.robot.range_dropout > 0
+
+
+def test_a_world_with_a_wall_on_the_start_cell_is_refused(scenario_error):
+    """The robot starts on the mission's start cell; a world with a wall there is refused at the world."""
+    exc = scenario_error("world:\n  grid: |\n    #....\n    .....\n    .....\n    .....\n")
+    assert exc.line == 2 and exc.field == "world" and "start cell" in exc.message

@@ -185,16 +185,22 @@ class Turner:
     """Turns the robot in place toward a bearing by the shorter way, as AlignHeading and TryTurn do.
 
     It halves the PWM each time the error changes sign (an overshoot past the band, which a slow tick
-    rate and a fast motor produce) and gives up when the compass stays unreadable too long.
+    rate and a fast motor produce). A robot whose smallest turn step is still wider than the band would
+    swing across it for ever: after ``SETTLE_AFTER_SWINGS`` swings it settles on the side of the band
+    nearer the bearing (at most ``SETTLE_MAX_DEG`` off). It gives up when the compass stays unreadable
+    too long.
     """
 
     MIN_PWM_FRACTION = 0.25
+    SETTLE_AFTER_SWINGS = 3
+    SETTLE_MAX_DEG = 15.0
 
     def __init__(self, mission: Mission, target_deg: float, now_s: float) -> None:
         self.mission = mission
         self.target_deg = target_deg
         self.pwm = mission.behaviour.turn_pwm
         self.last_error: float | None = None
+        self.swings = 0
         self.unreadable_since: float | None = None
         self.started_s = now_s
 
@@ -211,5 +217,9 @@ class Turner:
             return "aligned", "stop", error
         if self.last_error is not None and (error > 0) != (self.last_error > 0):
             self.pwm = max(self.pwm / 2, b.turn_pwm * self.MIN_PWM_FRACTION)
+            self.swings += 1
+            nearer = abs(error) <= abs(self.last_error) and abs(error) <= self.SETTLE_MAX_DEG
+            if self.swings >= self.SETTLE_AFTER_SWINGS and nearer:
+                return "aligned", "stop", error
         self.last_error = error
         return "turning", ("right" if error > 0 else "left"), error

@@ -109,7 +109,6 @@ class AlignHeading(MissionBehaviour):
         )
         return Status.RUNNING
 
-
     def _look_ahead(self, direction: str, now: float) -> None:
         to_go = distance_to_go_cm(self.mission, self.get(bb.OFFSET_CM), direction)
         if self.way_blocked(self.get(bb.RANGE_CM), to_go, direction):

@@ -753,16 +753,23 @@ def build_sim_drivers(
     track_width_cm: float = TRACK_WIDTH_CM,
     sensor_offset_cm: float = 0.0,
 ) -> DriverSet:
-    """The simulated driver set; its ``world`` attribute is the :class:`SimWorld`, for telemetry."""
-    world = SimWorld(
-        mission,
-        scenario,
-        seed,
-        start_cell,
-        start_facing,
-        track_width_cm=track_width_cm,
-        sensor_offset_cm=sensor_offset_cm,
-    )
+    """The simulated driver set; its ``world`` attribute is the :class:`SimWorld`, for telemetry.
+
+    A world that cannot hold the robot where it is asked to start (a resume into a wall, say) is a
+    DriverError: one line for the user, not a traceback.
+    """
+    try:
+        world = SimWorld(
+            mission,
+            scenario,
+            seed,
+            start_cell,
+            start_facing,
+            track_width_cm=track_width_cm,
+            sensor_offset_cm=sensor_offset_cm,
+        )
+    except ValueError as exc:
+        raise DriverError(f"simulator: {exc}") from None
     drivers = DriverSet(
         compass=SimCompass(world),
         rangefinder=SimRangefinder(world),

@@ -197,3 +197,12 @@ def test_stuck_encoders_fail_the_drive(mission):
     assert tick(drive, now_s=1.9) == Status.RUNNING
     assert tick(drive, now_s=2.0) == Status.FAILURE
     assert motion() == bb.STOP and "encoders" in bb.get(bb.FAULT)
+
+
+def test_align_settles_when_the_turn_step_is_wider_than_the_band(mission):
+    """A robot that turns 10° a tick whatever the PWM swings across the ±2° band; after three swings it settles."""
+    set_leg((0, 0), (0, 1))  # bearing 80
+    align = AlignHeading(mission)
+    statuses = [tick(align, heading_deg=h) for h in (74.0, 84.0, 74.0, 84.0)]  # errors +6, -4, +6, -4
+    assert statuses[:3] == [Status.RUNNING] * 3
+    assert statuses[3] == Status.SUCCESS and bb.get(bb.FACING) == "right"  # the third swing, the nearer side

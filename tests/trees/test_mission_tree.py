@@ -173,3 +173,30 @@ def test_dead_compass_fails_the_mission_with_the_motors_stopped():
     assert root.status == Status.FAILURE
     assert "compass unreadable" in root.feedback_message
     assert bb.get(bb.MOTION) == bb.STOP
+
+
+@pytest.mark.parametrize("turn_step_deg", [1.0, 5.0, 10.0, 30.0])
+@pytest.mark.parametrize("ticks_per_tick", [1, 10, 60])
+def test_a_coarse_fake_robot_still_completes_the_mission(turn_step_deg, ticks_per_tick):
+    """A test robot that turns a fixed step and counts fixed ticks, with no echo ever, completes the tour."""
+    from btnav.mission import load_mission
+    from tests.conftest import MISSIONS
+
+    m = load_mission(MISSIONS / "paper.yaml")
+    root = start_tree(m)
+    heading, ticks = m.bearings.of(m.start_facing), 0
+    for i in range(20000):
+        bb.put(bb.NOW_S, i * 0.05)
+        bb.put(bb.HEADING_DEG, heading)
+        bb.put(bb.TICKS, (ticks, ticks))
+        root.tick_once()
+        motion = bb.get(bb.MOTION)
+        if motion.action in ("left", "right"):
+            heading = (heading + (turn_step_deg if motion.action == "right" else -turn_step_deg)) % 360
+        elif motion.action == "forward":
+            ticks += ticks_per_tick
+        if root.status != Status.RUNNING:
+            break
+    assert root.status == Status.SUCCESS
+    assert sorted(bb.get(bb.VISITED)) == sorted(m.keypoints) and bb.get(bb.VISITED)[-1] == "home"
+    assert bb.get(bb.CELL) == m.start_cell
