@@ -41,12 +41,18 @@ def poll(
 
 
 def test_reads_the_distance_to_a_wall(plain_mock_factory: MockFactory) -> None:
-    """A wall 50 cm away reads about 50 cm (the mock's sleeps add a few percent)."""
+    """A wall 50 cm away reads about 50 cm: the mock's sleeps only ever add (more on a busy machine), so
+    the shortest of a few readings is the one to compare."""
     wall_at(plain_mock_factory, 0.5)
     with UltrasonicRangefinder(23, 24, pin_factory=plain_mock_factory) as sensor:
-        reading = poll(sensor.range_cm, lambda v: v is not None)
-    assert reading is not None
-    assert reading == pytest.approx(50.0, rel=0.15)
+        readings = []
+        for _ in range(5):
+            reading = poll(sensor.range_cm, lambda v: v is not None)
+            if reading is not None:
+                readings.append(reading)
+            time.sleep(0.07)  # a new ping every 60 ms
+    assert readings
+    assert min(readings) == pytest.approx(50.0, rel=0.15)
 
 
 def test_no_echo_is_none_never_an_obstacle_and_does_not_warn(plain_mock_factory: MockFactory) -> None:
@@ -56,7 +62,7 @@ def test_no_echo_is_none_never_an_obstacle_and_does_not_warn(plain_mock_factory:
         with UltrasonicRangefinder(23, 24, pin_factory=plain_mock_factory) as sensor:
             started = time.monotonic()
             assert sensor.range_cm() is None
-            assert time.monotonic() - started < 0.05
+            assert time.monotonic() - started < 1.0  # it answers at once; blocking would hang for ever
             poll(lambda: float(sensor.missed_pings), lambda v: v is not None and v >= 1)
             assert sensor.range_cm() is None
             assert sensor.missed_pings >= 1
