@@ -201,7 +201,10 @@ def _anneal(d: np.ndarray, start: int, end: int | None, rng: random.Random, time
                 break
             progress = max(progress, 1 - left / time_limit_s)
         saved, saved_cost = search.tour[:], search.cost
-        search.descend(search.double_bridge(rng))
+        if n <= _RESTART_BELOW:  # too few points for a double bridge to leave the basin: start afresh
+            search.descend(search.restart(rng))
+        else:
+            search.descend(search.double_bridge(rng))
         if search.cost < best_cost - eps:
             best, best_cost = search.tour[:], search.cost
         worse = search.cost - saved_cost
@@ -219,6 +222,7 @@ def _anneal(d: np.ndarray, start: int, end: int | None, rng: random.Random, time
 _NEIGHBOURS = 10  # candidate neighbours per point in the local search
 _TEMPERATURE = 0.03  # starting temperature, as a share of the mean edge of the first local optimum
 _SEGMENT = 30  # longest segment a double bridge moves
+_RESTART_BELOW = 10  # below this many points a kick is a random restart (a double bridge moves single points)
 
 
 def _kick_budget(n: int) -> int:
@@ -246,6 +250,14 @@ class _LocalSearch:
         for i, c in enumerate(tour):
             self.pos[c] = i
         self.cost = cost
+
+    def restart(self, rng: random.Random) -> list[int]:
+        """A random tour (the local search then descends from it); returns every point, all to revisit."""
+        tour = self.tour[:]
+        rng.shuffle(tour)
+        w = self.w
+        self.reset(tour, sum(w[tour[i - 1]][tour[i]] for i in range(len(tour))))
+        return tour
 
     def double_bridge(self, rng: random.Random) -> list[int]:
         """Swap two short adjacent segments at a random place; return the points at the cut edges."""
