@@ -67,7 +67,8 @@ def tree_tick_us(mission: Mission, ticks: int = 3000) -> tuple[float, float]:
 
 
 def whole_tick_us(mission: Mission) -> tuple[float, float, float]:
-    """Median µs per whole tick (sensors + tree + motors + trace), simulated seconds, wall seconds."""
+    """Median µs per whole tick (sensors + tree + motors + trace + the simulator's step), simulated
+    seconds, wall seconds."""
     import os
     import tempfile
 
@@ -77,11 +78,13 @@ def whole_tick_us(mission: Mission) -> tuple[float, float, float]:
     drivers = build_sim_drivers(mission, seed=1)
     with tempfile.TemporaryDirectory() as tmp:
         trace = TraceWriter(os.path.join(tmp, "t.jsonl"), trace_header(mission, None, 1, 20.0, "sim"))
-        runner = Runner(mission, drivers, trace=trace)
+        stamps: list[int] = []
+        runner = Runner(mission, drivers, trace=trace, on_tick=lambda view: stamps.append(time.perf_counter_ns()))
         t = time.perf_counter()
         result = runner.run()
         wall = time.perf_counter() - t
-    return wall / result.ticks * 1e6, result.time_s, wall
+    gaps = [b - a for a, b in zip(stamps, stamps[1:])]
+    return statistics.median(gaps) / 1000, result.time_s, wall
 
 
 def main() -> None:
@@ -94,7 +97,7 @@ def main() -> None:
         costs[n] = once
         print(f"| {n} key points | {once:.1f} | {full:.1f} |")
     print(f"\nratio 100 / 5 key points (tick_once): {costs[100] / costs[5]:.2f}\n")
-    print("| mission | whole tick µs (mean, with trace) | simulated s | wall s | faster than real time |")
+    print("| mission | whole tick µs (median, with trace) | simulated s | wall s | faster than real time |")
     print("|---|---|---|---|---|")
     for mission in (load_mission("missions/warehouse.yaml"), open_mission(5), open_mission(100)):
         us, sim_s, wall = whole_tick_us(mission)
