@@ -11,10 +11,11 @@ from pathlib import Path
 
 
 @contextlib.contextmanager
-def replacing(path: str | Path) -> Iterator[Path]:
-    """A temporary path beside ``path``: write it in the block; on success it is fsynced and renamed over
-    ``path`` (keeping ``path``'s permissions), and the folder is fsynced; on any error it is removed and
-    ``path`` is untouched. A power cut or ``kill -9`` leaves the old file or the new one, never half.
+def replacing(path: str | Path, durable: bool = True) -> Iterator[Path]:
+    """A temporary path beside ``path``: write it in the block; on success it is renamed over ``path``
+    (keeping ``path``'s permissions); on any error it is removed and ``path`` is untouched. A ``kill -9``
+    leaves the old file or the new one, never half; with ``durable`` the file and its folder are also
+    fsynced, so a power cut does too.
     """
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
@@ -23,14 +24,17 @@ def replacing(path: str | Path) -> Iterator[Path]:
     tmp = Path(name)
     try:
         yield tmp
-        with open(tmp, "rb+") as f:
-            os.fsync(f.fileno())
+        if durable:
+            with open(tmp, "rb+") as f:
+                os.fsync(f.fileno())
         with contextlib.suppress(OSError):
             os.chmod(tmp, stat.S_IMODE(target.stat().st_mode))
         os.replace(tmp, target)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+    if not durable:
+        return
     dir_fd = os.open(target.parent, os.O_RDONLY)
     try:
         os.fsync(dir_fd)

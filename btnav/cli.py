@@ -171,6 +171,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             watchdog=args.driver != "sim",
             state_path=state_path,
             resume=resume,
+            checkpoint_every_cell=args.driver != "sim",  # a simulated robot restarts at the checkpoint anyway
         )
         result = runner.run()
         if progress:
@@ -405,7 +406,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--state",
         metavar="FILE",
-        help="checkpoint file, written at every cell and key point (default: TRACE.state.json beside the trace, "
+        help="checkpoint file, written at every key point and stop (on a robot also every cell; default: "
+        "TRACE.state.json beside the trace, "
         "else ~/.local/state/btnav/NAME-DIGEST.state.json)",
     )
     p.add_argument("--resume", action="store_true", help="continue from the checkpoint: no key point is visited twice")

@@ -76,6 +76,7 @@ class Runner:
         watchdog: bool = False,
         state_path: str | Path | None = None,
         resume: MissionState | None = None,
+        checkpoint_every_cell: bool = False,
     ) -> None:
         self.mission = mission
         self.drivers = drivers
@@ -87,6 +88,7 @@ class Runner:
         self.watchdog = watchdog
         self.result = RunResult()
         self.state_path = state_path
+        self.checkpoint_every_cell = checkpoint_every_cell
         self.elapsed_s = 0.0
         bb.reset(mission)
         if resume is not None:
@@ -105,8 +107,9 @@ class Runner:
         self.root = create_mission_tree(mission, remaining)
         self.root.setup_with_descendants()
 
-    def checkpoint(self, now: float, done: bool = False) -> None:
-        """Save the progress (visited, cell, facing, blockages, what is left) to the state file, atomically."""
+    def checkpoint(self, now: float, done: bool = False, durable: bool = True) -> None:
+        """Save the progress (visited, cell, facing, blockages, what is left) to the state file, atomically;
+        ``durable`` (key points and stops) also fsyncs it against a power cut."""
         if self.state_path is None:
             return
         save_state(
@@ -122,6 +125,7 @@ class Runner:
                 blocked=dict(_STORE[bb.BLOCKED]),
                 done=done,
             ),
+            durable,
         )
 
     def _read(self, read: Callable[[], Any], sensor: str, failing: set[str]) -> Any:
@@ -178,8 +182,10 @@ class Runner:
                     except TraceWriteError as exc:
                         reason = f"stopped: {exc}"
                         break
-                    if moved or len(_STORE[bb.VISITED]) != visits:
+                    if len(_STORE[bb.VISITED]) != visits:
                         self.checkpoint(now)
+                    elif moved and self.checkpoint_every_cell:
+                        self.checkpoint(now, durable=False)  # a real robot resumes where it stands
                     if self.on_tick is not None:
                         self.on_tick(TickView(i, now, self.root, result, len(self.root.children)))
                     if self.root.status == Status.SUCCESS:

@@ -55,9 +55,9 @@ def default_state_path(mission: Mission, trace: str | None) -> Path:
     return base / f"{mission.name}-{mission.digest[:12]}.state.json"
 
 
-def save_state(path: str | Path, state: MissionState) -> None:
-    """Write ``state`` to ``path`` atomically: temporary file, fsync, rename, fsync of the folder."""
-    with replacing(path) as tmp:
+def save_state(path: str | Path, state: MissionState, durable: bool = True) -> None:
+    """Write ``state`` to ``path`` atomically (temporary file, rename); ``durable`` also fsyncs it."""
+    with replacing(path, durable) as tmp:
         tmp.write_text(json.dumps(state.to_json()), encoding="utf-8")
 
 

@@ -39,9 +39,9 @@ def wait_for(path, timeout_s: float = 20.0) -> None:
 def test_kill_9_then_resume_visits_each_keypoint_once(tmp_path, moment):
     """SIGKILL at a random moment, then --resume: home at the end, every key point visited exactly once."""
     state = tmp_path / "state.json"
-    proc = start("--state", str(state), "--speed", "40")
-    wait_for(state)  # the first checkpoint: the robot has driven its first cell
-    time.sleep(random.Random(moment).uniform(0.0, 0.8))
+    proc = start("--state", str(state), "--speed", "20")
+    wait_for(state)  # the first checkpoint: the robot has reached its first key point
+    time.sleep(random.Random(moment).uniform(0.0, 1.2))
     proc.send_signal(signal.SIGKILL)
     proc.communicate()
     saved = json.loads(state.read_text())
