@@ -64,7 +64,7 @@ def test_help_explains_every_command():
     """`btnav --help` lists the commands and each command has its own help."""
     out = btnav("--help")
     assert out.returncode == 0
-    for command in ("check", "schema"):
+    for command in ("check", "plan", "tree", "run", "map", "replay", "sensors", "calibrate", "schema"):
         assert command in out.stdout
         assert btnav(command, "--help").returncode == 0
 
