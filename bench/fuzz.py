@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import json
 import random
 import re
@@ -41,11 +42,25 @@ from typing import Any
 import yaml
 
 from btnav.errors import MissionError
-from btnav.mission import Mission, load_mission
-from btnav.scenario import load_scenario
+from btnav.mission import (
+    Bearings,
+    BehaviourConfig,
+    DriversConfig,
+    Mission,
+    PlannerConfig,
+    RobotConfig,
+    load_mission,
+)
+from btnav.scenario import Fault, SimRobotConfig, load_scenario
 
 REPO = Path(__file__).resolve().parents[1]
 MISSIONS = REPO / "missions"
+
+
+def field_names(cls: type) -> list[str]:
+    """The keys a section accepts, from the same dataclass the loader builds."""
+    return [f.name for f in dataclasses.fields(cls)]
+
 
 #: Words the loaders know, so that generated documents reach past the unknown-key check.
 MISSION_KEYS = {
@@ -55,37 +70,17 @@ MISSION_KEYS = {
     "keypoints": ["home", "a", "b"],
     "start": None,
     "start_facing": None,
-    "bearings": ["forward", "right", "backward", "left"],
-    "planner": ["tsp", "seed", "time_limit_s"],
-    "behaviour": [
-        "heading_tolerance_deg",
-        "obstacle_range_cm",
-        "obstacle_wait_s",
-        "stop_margin_cm",
-        "forward_pwm",
-        "turn_pwm",
-        "compass_timeout_s",
-        "encoder_timeout_s",
-        "blocked_ttl_s",
-        "mission_timeout_s",
-    ],
-    "robot": ["wheel_circumference_cm", "encoder_counts_per_rev", "edges"],
-    "drivers": ["compass", "rangefinder", "encoders", "motors"],
+    "bearings": field_names(Bearings),
+    "planner": field_names(PlannerConfig),
+    "behaviour": field_names(BehaviourConfig),
+    "robot": field_names(RobotConfig),
+    "drivers": field_names(DriversConfig),
 }
 SCENARIO_KEYS = {
     "world": ["grid", "file"],
-    "robot": [
-        "turn_rate_deg_s",
-        "speed_cm_s",
-        "compass_noise_deg",
-        "compass_bias_deg",
-        "range_noise_cm",
-        "range_dropout",
-        "encoder_slip",
-        "drift_cm_per_m",
-    ],
+    "robot": field_names(SimRobotConfig),
     "obstacles": ["cell", "walk", "from_s", "to_s", "step_s"],
-    "faults": ["sensor", "kind", "from_s", "to_s"],
+    "faults": field_names(Fault),
 }
 WORDS = [
     "home",

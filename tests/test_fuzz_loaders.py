@@ -6,6 +6,7 @@ they were not written for, and inputs the full-size fuzz (``python -m bench.fuzz
 
 from __future__ import annotations
 
+import dataclasses
 import subprocess
 import sys
 from pathlib import Path
@@ -18,7 +19,7 @@ from hypothesis import strategies as st
 from btnav.drivers.sim import build_sim_drivers
 from btnav.errors import MissionError
 from btnav.mission import Mission, load_mission
-from btnav.scenario import load_scenario
+from btnav.scenario import SimRobotConfig, load_scenario
 from tests.conftest import MISSIONS, REPO, fuzz_examples
 
 SCENARIOS = sorted((MISSIONS / "scenarios").glob("*.yaml"))
@@ -90,19 +91,7 @@ faults = st.fixed_dictionaries(
     },
 )
 robot = st.dictionaries(
-    st.sampled_from(
-        [
-            "turn_rate_deg_s",
-            "speed_cm_s",
-            "compass_noise_deg",
-            "compass_bias_deg",
-            "range_noise_cm",
-            "range_dropout",
-            "encoder_slip",
-            "drift_cm_per_m",
-            "turn_rate",
-        ]
-    ),
+    st.sampled_from([*(f.name for f in dataclasses.fields(SimRobotConfig)), "turn_rate"]),
     st.one_of(st.floats(-2, 400), st.integers(-1, 400), st.just("fast")),
     max_size=4,
 )
