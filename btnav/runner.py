@@ -254,10 +254,10 @@ class Runner:
 def trace_header(mission: Mission, scenario: str | None, seed: int, hz: float, driver: str) -> dict[str, Any]:
     """The first line of a trace: enough to know what ran, and to replay it."""
     return {
-        "mission": mission.path,
+        "mission": str(Path(mission.path).resolve()) if mission.path else None,  # replay works from anywhere
         "mission_name": mission.name,
         "digest": mission.digest,
-        "scenario": scenario,
+        "scenario": str(Path(scenario).resolve()) if scenario else None,
         "seed": seed,
         "hz": hz,
         "driver": driver,
