@@ -44,8 +44,6 @@ FAULT = "/mission/fault"
 EVENTS = "/mission/events"
 MOTION = "/cmd/motion"
 
-SENSOR_KEYS = (HEADING_DEG, RANGE_CM, TICKS)
-
 
 def reset(mission: Mission) -> None:
     """Clear the py_trees blackboard and write the state a mission starts from."""

@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import NoReturn
 
 from btnav import __version__
@@ -314,9 +314,6 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
 
 # --- the parser ---------------------------------------------------------------------------------------
-
-Command = Callable[[argparse.Namespace], int]
-
 
 def _positive_float(text: str) -> float:
     try:

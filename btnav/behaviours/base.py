@@ -195,14 +195,13 @@ class Turner:
     SETTLE_AFTER_SWINGS = 3
     SETTLE_MAX_DEG = 15.0
 
-    def __init__(self, mission: Mission, target_deg: float, now_s: float) -> None:
+    def __init__(self, mission: Mission, target_deg: float) -> None:
         self.mission = mission
         self.target_deg = target_deg
         self.pwm = mission.behaviour.turn_pwm
         self.last_error: float | None = None
         self.swings = 0
         self.unreadable_since: float | None = None
-        self.started_s = now_s
 
     def step(self, heading_deg: float | None, now_s: float) -> tuple[str, str, float]:
         """One tick: ``(state, action, error)`` with state 'aligned', 'turning', 'waiting' or 'lost'."""

@@ -84,7 +84,7 @@ class AlignHeading(MissionBehaviour):
             target = self.mission.bearings.of(self.direction) + steer_deg(
                 self.mission, self.get(bb.OFFSET_CM), self.direction
             )
-            self.turner = Turner(self.mission, target % 360.0, now)
+            self.turner = Turner(self.mission, target % 360.0)
         state, action, value = self.turner.step(self.get(bb.HEADING_DEG), now)
         if state in ("aligned", "turning") and abs(value) <= self.mission.robot.ultrasonic_cone_deg / 2:
             self._look_ahead(step[1], now)  # nearly facing the step: what the sensor sees is in the way
@@ -137,7 +137,6 @@ class DriveOneCell(MissionBehaviour):
 
     def __init__(self, mission: Mission, name: str = "Drive one cell") -> None:
         super().__init__(name, mission)
-        self.start_ticks = 0.0
         self.last_ticks = 0.0
         self.last_motion_s = 0.0
         self.to_go_cm = 0.0
@@ -146,7 +145,7 @@ class DriveOneCell(MissionBehaviour):
         self.step: tuple[Cell, str] | None = None
 
     def initialise(self) -> None:
-        self.start_ticks = self.last_ticks = mean_ticks(self.get(bb.TICKS))
+        self.last_ticks = mean_ticks(self.get(bb.TICKS))
         self.last_motion_s = self.get(bb.NOW_S)
         self.along_cm = 0.0
         self.blind_since_s = None

@@ -82,7 +82,7 @@ class TryTurn(MissionBehaviour):
             self.direction = turn(ahead[1], self.quarter_turns)
             self.neighbour = step(self.get(bb.CELL), self.direction)
             bearing = self.mission.bearings.of(self.direction)
-            self.turner = Turner(self.mission, bearing, self.get(bb.NOW_S))
+            self.turner = Turner(self.mission, bearing)
 
     def update(self) -> Status:
         if self.direction is None or self.neighbour is None or self.turner is None:
