@@ -20,7 +20,7 @@ from btnav.drivers.sim import build_sim_drivers
 from btnav.errors import MissionError
 from btnav.mission import Mission, load_mission
 from btnav.scenario import SimRobotConfig, load_scenario
-from tests.conftest import MISSIONS, REPO, fuzz_examples
+from tests.conftest import MISSIONS, REPO, fuzz_examples, mutate
 
 SCENARIOS = sorted((MISSIONS / "scenarios").glob("*.yaml"))
 SCENARIO_TEXTS = [p.read_text() for p in SCENARIOS] + [
@@ -131,23 +131,7 @@ def test_structured_scenarios_load_or_explain(tmp_path_factory, doc, target):
 @given(base=st.sampled_from(SCENARIO_TEXTS), data=st.data())
 def test_mutated_scenarios(tmp_path_factory, base, data):
     """Shipped scenarios with characters deleted, replaced or inserted never crash the loader."""
-    text = base
-    for _ in range(data.draw(st.integers(1, 4))):
-        i = data.draw(st.integers(0, max(0, len(text) - 1)))
-        op = data.draw(st.sampled_from(["delete", "replace", "insert", "cut", "dup-line"]))
-        ch = data.draw(st.sampled_from(list(":-[]{},#.10 \n\t'\"!&*|>x9") + ["\x85", "\u2028", "é"]))
-        if op == "delete":
-            text = text[:i] + text[i + 1 :]
-        elif op == "replace":
-            text = text[:i] + ch + text[i + 1 :]
-        elif op == "insert":
-            text = text[:i] + ch + text[i:]
-        elif op == "cut":
-            text = text[:i]
-        else:
-            lines = text.split("\n")
-            j = i % len(lines)
-            text = "\n".join(lines[: j + 1] + lines[j:])
+    text = mutate(base, data)
     target = data.draw(st.sampled_from(["mall", "mall", "paper"]))
     check(scratch(tmp_path_factory), text.encode("utf-8", "surrogatepass"), mission(target))
 

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from btnav.errors import MissionError
 from btnav.mission import load_mission
-from tests.conftest import MISSIONS, fuzz_examples
+from tests.conftest import MISSIONS, fuzz_examples, mutate
 
 EXAMPLES = [p.read_text() for p in sorted(MISSIONS.glob("*.yaml")) if "file:" not in p.read_text()]
 
@@ -44,19 +44,7 @@ def test_arbitrary_yaml_documents(tmp_path_factory, doc):
 @given(base=st.sampled_from(EXAMPLES), data=st.data())
 def test_mutated_example_missions(tmp_path_factory, base, data):
     """Example missions with characters deleted, replaced or inserted never crash the loader."""
-    text = base
-    for _ in range(data.draw(st.integers(1, 4))):
-        i = data.draw(st.integers(0, max(0, len(text) - 1)))
-        op = data.draw(st.sampled_from(["delete", "replace", "insert", "cut"]))
-        ch = data.draw(st.sampled_from(list(":-[]{},#.10 \n\t'\"!&*|>x9")))
-        if op == "delete":
-            text = text[:i] + text[i + 1 :]
-        elif op == "replace":
-            text = text[:i] + ch + text[i + 1 :]
-        elif op == "insert":
-            text = text[:i] + ch + text[i:]
-        else:
-            text = text[:i]
+    text = mutate(base, data)
     load_text(tmp_path_factory, text)
 
 
