@@ -551,8 +551,8 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
                 cal.hand_turner(drivers) if not on_robot else (lambda m: _ask(f"{m}, then press Enter "))
             )
             measured = cal.measure_bearings(drivers, ask, samples=args.samples, hz=args.hz)
-            lines, section = cal.report_bearings(measured, dataclasses.asdict(mission.bearings)), "bearings"
-            values: dict[str, Any] = dict(measured)
+            lines = cal.report_bearings(measured, dataclasses.asdict(mission.bearings))
+            sections: dict[str, dict[str, Any]] = {"bearings": dict(measured)}
             data: dict[str, Any] = {"bearings": measured, "mission": dataclasses.asdict(mission.bearings)}
         elif args.what == "compass":
             if on_robot:
@@ -565,25 +565,10 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
                 watchdog_s=watchdog_s,
                 progress=sys.stderr if on_robot else None,
             )
-            lines, section, values = result.report(), "drivers.compass", result.mission_values()
+            lines, sections = result.report(), {"drivers.compass": dict(result.mission_values())}
             data = dataclasses.asdict(result)
         else:
-            measure = None
-            if on_robot and args.distance_cm is None:
-                _ask("the robot will drive forward: clear the way ahead of it, then press Enter ")
-                measure = _ask_distance
-            drive = cal.calibrate_drive(
-                drivers,
-                mission,
-                seconds=args.seconds or 3.0,
-                measured_cm=args.distance_cm,
-                hz=args.hz,
-                measure=measure,
-                watchdog_s=watchdog_s,
-            )
-            lines, section = drive.report(), "robot"
-            values = {"wheel_circumference_cm": round(drive.wheel_circumference_cm, 3)}
-            data = dataclasses.asdict(drive)
+            lines, sections, data = _calibrate_drive(args, mission, drivers, watchdog_s)
     finally:
         drivers.close()
     if args.json:
@@ -591,12 +576,70 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     else:
         print("\n".join(lines))
     if args.write:
-        from btnav.formats.mission_edit import write_mission_values
+        from btnav.formats.mission_edit import write_mission_sections
 
-        write_mission_values(args.mission, section, values)
+        write_mission_sections(args.mission, sections)
         if not args.json:
-            print(f"written to {args.mission} ({section})")
+            print(f"written to {args.mission} ({', '.join(sections)})")
     return EXIT_OK
+
+
+def _calibrate_drive(
+    args: argparse.Namespace, mission: Mission, drivers: Any, watchdog_s: float | None
+) -> tuple[list[str], dict[str, dict[str, Any]], dict[str, Any]]:
+    """``btnav calibrate drive``: the timed run (its distance asked for at once on a robot), then the
+    dead-band ramps (a turn in place, then a forward drive: they move the robot a few cm). Returns the
+    printed lines, the mission values by section and the JSON."""
+    import dataclasses
+
+    from btnav.tools import calibrate as cal
+
+    measure = None
+    if args.driver != "sim":
+        _ask("the robot will drive forward, then turn in place: clear the space around it, then press Enter ")
+        if args.distance_cm is None:
+            measure = _ask_distance
+    drive = cal.calibrate_drive(
+        drivers,
+        mission,
+        seconds=args.seconds or 3.0,
+        measured_cm=args.distance_cm,
+        hz=args.hz,
+        measure=measure,
+        watchdog_s=watchdog_s,
+    )
+    turn = cal.measure_dead_band(drivers, "right", hz=args.hz, watchdog_s=watchdog_s)
+    lines = drive.report() + turn.report()
+    try:  # informative only (nothing is written from it): a failure is a line, not the end of the calibration
+        forward: cal.DeadBand | None = cal.measure_dead_band(
+            drivers, "forward", stop_cm=mission.behaviour.stop_margin_cm, hz=args.hz, watchdog_s=watchdog_s
+        )
+    except CalibrationError as exc:
+        forward = None
+        lines.append(f"dead band driving forward: not measured ({exc})")
+    if forward is not None:
+        lines += forward.report()
+    lines.append(
+        f"behaviour.min_turn_pwm {turn.min_turn_pwm:g} would match (the dead band plus {cal.DEAD_BAND_MARGIN:g}; "
+        f"the mission says {mission.behaviour.min_turn_pwm:g})"
+    )
+    for name, band in (("turn_pwm", turn), ("forward_pwm", forward)):
+        pwm = getattr(mission.behaviour, name)
+        if band is not None and pwm < band.pwm + cal.DEAD_BAND_MARGIN:
+            lines.append(
+                f"warning: behaviour.{name} {pwm:g} is within {cal.DEAD_BAND_MARGIN:g} of the dead band: "
+                f"raise it to at least {min(1.0, band.pwm + cal.DEAD_BAND_MARGIN):.2f}"
+            )
+    sections = {
+        "robot": {"wheel_circumference_cm": round(drive.wheel_circumference_cm, 3)},
+        "behaviour": {"min_turn_pwm": turn.min_turn_pwm},
+    }
+    data = {
+        **dataclasses.asdict(drive),
+        "dead_band": {"turn": dataclasses.asdict(turn), "forward": forward and dataclasses.asdict(forward)},
+        "min_turn_pwm": turn.min_turn_pwm,
+    }
+    return lines, sections, data
 
 
 # --- ROS maps (issue 15) ---------------------------------------------------------------------------------
@@ -885,12 +928,16 @@ def _add_doctor(sub: Any) -> None:
 def _add_calibrate(sub: Any) -> None:
     p = sub.add_parser(
         "calibrate",
-        help="measure bearings, compass offsets or ticks per cell",
+        help="measure bearings, compass offsets, ticks per cell or the motors' dead band",
         description="Calibrate the robot for MISSION: 'bearings' measures the compass bearing of "
         "each map direction (point the robot, press Enter; the paper's set-up step), 'compass' "
-        "spins slowly and finds hard-iron offsets and soft-iron scales, 'drive' drives a "
-        "measured distance and reports ticks per cell and drift. --write puts the result "
-        "into the mission file, keeping its comments and layout. The motors stop on every way out.",
+        "spins slowly and finds hard-iron offsets and soft-iron scales, 'drive' measures the "
+        "motors' dead band (the PWM of a turn in place, then of a forward drive, ramped up from 0 in "
+        "steps of 0.05, each held up to 1 s, until both wheels count: the smallest PWM that moves "
+        "them), then drives a measured distance and reports ticks per cell and drift. --write puts "
+        "the result into the mission file (drive: robot.wheel_circumference_cm and "
+        "behaviour.min_turn_pwm = the turn's dead band + 0.05), keeping its comments and layout. "
+        "A dead band not found up to PWM 1.0 is one line and exit 2. The motors stop on every way out.",
     )
     p.add_argument("what", choices=["bearings", "compass", "drive"], help="what to calibrate")
     _tool_options(p)

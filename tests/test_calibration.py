@@ -5,11 +5,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import signal
 from pathlib import Path
 
 import pytest
+from gpiozero.pins.mock import MockFactory
 
 from btnav.drivers.base import DriverSet
+from btnav.drivers.pi.encoders import WheelEncoders
+from btnav.drivers.pi.motors import GpioMotors
 from btnav.drivers.sim import SimWorld, build_sim_drivers
 from btnav.errors import CalibrationError, DriverError
 from btnav.formats.mission import Bearings, CompassWiring, DriversConfig, Mission, load_mission
@@ -17,15 +21,18 @@ from btnav.formats.mission_edit import write_mission_values
 from btnav.formats.scenario import Fault, Scenario, SimRobotConfig
 from btnav.motion import STOP
 from btnav.planning.grid import Grid
+from btnav.runner.safety import Stopped
 from btnav.tools.calibrate import (
     calibrate_compass,
     calibrate_drive,
     circular_mean_deg,
     hand_turner,
     measure_bearings,
+    measure_dead_band,
     report_bearings,
 )
 from tests.helpers import InterruptingClock
+from tests.runner.test_safety import SignallingClock
 from tests.test_mission_edit import BLOCK_MISSION, comment_lines, copy_paper
 
 CELL = 60.96
@@ -329,3 +336,135 @@ def test_reports_say_what_was_found() -> None:
     drive = calibrate_drive(sim(mission), mission, seconds=2.0)
     assert "(the mission says 59.8, " in drive.report()[1]
     assert report_bearings({"forward": 352.0}, {"forward": 350.0}) == ["forward  352.0°  (mission 350°, +2.0°)"]
+
+
+# --- dead band ----------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("action", ["right", "forward"])
+@pytest.mark.parametrize("band", [0.0, 0.2, 0.25, 0.35, 0.9])
+def test_the_ramp_finds_the_simulated_dead_band_within_one_step(action: str, band: float) -> None:
+    """A scenario robot with dead_band_pwm: the ramp's answer lies above the band by at most one step
+    (0.05), turning in place and driving forward, and the motors end stopped. (A band just below a step,
+    such as 0.27, is seen a step later: 0.03 above it the simulated wheels turn too slowly to count a
+    tick within the step's 1 s.)"""
+    drivers = sim(dead_band_pwm=band)
+    result = measure_dead_band(drivers, action)
+    assert band < result.pwm <= band + result.step + 1e-9
+    assert min(result.ticks) >= 1 and result.action == action
+    assert result.min_turn_pwm == pytest.approx(min(1.0, result.pwm + 0.05))
+    assert world_of(drivers).motion == STOP
+
+
+def test_wheels_that_never_count_are_one_clear_error_and_stopped() -> None:
+    """Encoders that give no pulses: no dead band up to PWM 1.0 is a CalibrationError naming both wheels,
+    after the whole ramp, with the motors stopped."""
+    drivers = build_sim_drivers(open_mission(), Scenario(faults=(Fault(sensor="encoders", kind="none"),)), seed=0)
+    with pytest.raises(CalibrationError, match=r"the left and right wheels never counted .* PWM up to 1.0"):
+        measure_dead_band(drivers)
+    assert world_of(drivers).now_s() >= 20.0  # 20 steps of 0.05, 1 s each
+    assert world_of(drivers).motion == STOP
+
+
+def test_ctrl_c_during_the_ramp_stops_the_motors() -> None:
+    """An interrupt in the middle of the ramp leaves the motors stopped."""
+    drivers = sim(dead_band_pwm=0.5)
+    drivers.clock = InterruptingClock(drivers.clock, 60)
+    with pytest.raises(KeyboardInterrupt):
+        measure_dead_band(drivers)
+    assert world_of(drivers).motion == STOP
+
+
+def test_the_dead_band_is_written_as_min_turn_pwm_keeping_comments(tmp_path: Path) -> None:
+    """The ramp's min_turn_pwm written with write_mission_sections (together with the wheel
+    circumference) loads back, and every comment of the file is still there."""
+    from btnav.formats.mission_edit import write_mission_sections
+
+    path = copy_paper(tmp_path)
+    before = comment_lines(path.read_text())
+    result = measure_dead_band(sim(load_mission(path), dead_band_pwm=0.25))
+    write_mission_sections(
+        path, {"robot": {"wheel_circumference_cm": 20.5}, "behaviour": {"min_turn_pwm": result.min_turn_pwm}}
+    )
+    mission = load_mission(path)
+    assert mission.behaviour.min_turn_pwm == result.min_turn_pwm == 0.35
+    assert mission.robot.wheel_circumference_cm == 20.5
+    assert comment_lines(path.read_text()) == before
+
+
+class MockRobot:
+    """gpiozero mock pins behind btnav's Pi motor and encoder drivers, with a motor dead band: while a
+    wheel's pins carry more than ``band`` PWM, each clock wait pulses its encoder ``ticks`` times."""
+
+    def __init__(self, factory: MockFactory, band: float, ticks: int = 3) -> None:
+        self.factory, self.band, self.ticks = factory, band, ticks
+        self.encoders = WheelEncoders(17, 27, pin_factory=factory)
+        self.motors = GpioMotors((5, 6), (13, 19), pin_factory=factory, on_command=self.encoders.set_direction_from)
+        self.t = 0.0
+
+    def now_s(self) -> float:
+        return self.t
+
+    def wait_until(self, t_s: float) -> None:
+        for pins, encoder in (((5, 6), 17), ((13, 19), 27)):
+            if max(float(self.factory.pin(p).state) for p in pins) > self.band:
+                for _ in range(self.ticks):
+                    self.factory.pin(encoder).drive_high()
+                    self.factory.pin(encoder).drive_low()
+        self.t = max(self.t, t_s)
+
+    def drivers(self) -> DriverSet:
+        unused = sim()
+        return DriverSet(unused.compass, unused.rangefinder, self.encoders, self.motors, self)
+
+    def motor_pins_off(self) -> bool:
+        return {float(self.factory.pin(p).state) for p in (5, 6, 13, 19)} == {0.0}
+
+
+def test_the_ramp_on_mock_pins_finds_the_band_and_stops(mock_factory: MockFactory) -> None:
+    """On gpiozero's mock PWM pins with wheels that move above PWM 0.3, the turn's ramp answers 0.35 and
+    leaves every motor pin at 0."""
+    robot = MockRobot(mock_factory, band=0.3)
+    result = measure_dead_band(robot.drivers(), "right")
+    assert result.pwm == 0.35 and result.ticks == (3, 3)
+    assert robot.motor_pins_off()
+
+
+def test_an_exception_mid_ramp_leaves_the_mock_pins_off(mock_factory: MockFactory) -> None:
+    """An encoder read that fails while the motors carry PWM propagates, and the motor pins end at 0."""
+    robot = MockRobot(mock_factory, band=0.9)
+    drivers = robot.drivers()
+    calls = {"n": 0}
+    read = robot.encoders.ticks
+
+    def failing() -> tuple[int, int]:
+        calls["n"] += 1
+        if calls["n"] == 40:
+            assert not robot.motor_pins_off()
+            raise DriverError("encoders on GPIO17/27: read failed")
+        return read()
+
+    drivers.encoders = type("Failing", (), {"ticks": staticmethod(failing)})()
+    with pytest.raises(DriverError):
+        measure_dead_band(drivers)
+    assert robot.motor_pins_off()
+
+
+@pytest.mark.parametrize(("sig", "code"), [(signal.SIGTERM, 143), (signal.SIGHUP, 129), (signal.SIGINT, 130)])
+def test_a_signal_mid_ramp_leaves_the_mock_pins_off(mock_factory: MockFactory, sig: int, code: int) -> None:
+    """SIGTERM, SIGHUP or Ctrl-C while the ramp drives the mock pins: Stopped (128 + N) and every motor pin at 0."""
+    robot = MockRobot(mock_factory, band=0.9)
+    drivers = robot.drivers()
+    drivers.clock = SignallingClock(robot, sig, 50)
+    with pytest.raises(Stopped) as caught:
+        measure_dead_band(drivers)
+    assert caught.value.exit_code == code
+    assert robot.motor_pins_off()
+
+
+def test_the_forward_ramp_stops_before_an_obstacle() -> None:
+    """Driving forward, an ultrasonic reading closer than stop_cm ends the ramp with a clear error, stopped."""
+    drivers = sim(open_mission(rows=3), dead_band_pwm=0.5)
+    with pytest.raises(CalibrationError, match=r"stopped at PWM 0.05: an obstacle \d+ cm ahead"):
+        measure_dead_band(drivers, "forward", stop_cm=500.0)
+    assert world_of(drivers).motion == STOP and world_of(drivers).collisions == 0

@@ -112,6 +112,45 @@ def test_calibrate_compass_and_drive_json(tmp_path):
     assert drive["ticks_per_cell"] == pytest.approx(59.8, rel=0.05)
 
 
+def test_calibrate_drive_writes_the_dead_band_keeping_comments(tmp_path):
+    """`btnav calibrate drive --write` on a robot with dead_band_pwm 0.25 writes behaviour.min_turn_pwm 0.35
+    (the ramp's 0.3 plus the 0.05 margin) and the wheel circumference, keeping every comment."""
+    path, scenario = tmp_path / "m.yaml", tmp_path / "s.yaml"
+    original = (MISSIONS / "paper.yaml").read_text()
+    path.write_text(original)
+    scenario.write_text("robot:\n  dead_band_pwm: 0.25\n")
+    out = btnav("calibrate", "drive", str(path), "--scenario", str(scenario), "--write")
+    assert out.returncode == 0, out.stderr
+    assert "dead band turning right in place: the wheels first counted at PWM 0.3 " in out.stdout
+    assert "behaviour.min_turn_pwm 0.35 would match" in out.stdout
+    assert "written to" in out.stdout and "(robot, behaviour)" in out.stdout
+    text = path.read_text()
+    assert [line for line in original.splitlines() if line.lstrip().startswith("#")] == [
+        line for line in text.splitlines() if line.lstrip().startswith("#")
+    ]
+    assert "min_turn_pwm: 0.35" in text and btnav("check", str(path)).returncode == 0
+
+
+def test_calibrate_drive_without_a_dead_band_is_one_line(tmp_path):
+    """Wheels that stop counting after the timed run: no dead band up to PWM 1.0, one line, exit 2, and
+    the mission file is not touched."""
+    path, scenario = tmp_path / "m.yaml", tmp_path / "s.yaml"
+    path.write_text((MISSIONS / "paper.yaml").read_text())
+    before = path.read_bytes()
+    scenario.write_text("faults:\n  - {sensor: encoders, kind: none, from_s: 4.6}\n")
+    out = btnav("calibrate", "drive", str(path), "--scenario", str(scenario), "--write")
+    assert out.returncode == 2 and out.stderr.count("\n") == 1 and "Traceback" not in out.stderr
+    assert out.stderr.startswith("btnav calibrate: error: no dead band found") and "PWM up to 1.0" in out.stderr
+    assert path.read_bytes() == before
+
+
+def test_calibrate_help_explains_the_dead_band():
+    """`btnav calibrate --help` says what the dead-band ramp does and what it writes."""
+    out = btnav("calibrate", "--help").stdout
+    flat = " ".join(out.split())
+    assert "dead band" in flat and "behaviour.min_turn_pwm" in flat and "exit 2" in flat
+
+
 def test_sensors_json_sample():
     """`btnav sensors --json` prints one sample of every sensor."""
     data = json.loads(btnav("sensors", "missions/paper.yaml", "--json").stdout)

@@ -21,7 +21,7 @@ from btnav.formats.atomic import replacing
 from btnav.formats.mission import load_mission
 from btnav.formats.yamlspec import is_null as _is_null
 
-__all__ = ["update_yaml_mapping", "write_mission_values"]
+__all__ = ["update_yaml_mapping", "write_mission_sections", "write_mission_values"]
 
 
 _PLAIN = re.compile(r"[A-Za-z_][A-Za-z0-9_./-]*\Z")
@@ -263,6 +263,12 @@ def write_mission_values(path: str | Path, section: str, values: Mapping[str, An
     file's permissions, BOM and line endings are kept). Raises MissionError and leaves the file as it
     was when the result would not load.
     """
+    write_mission_sections(path, {section: values})
+
+
+def write_mission_sections(path: str | Path, sections: Mapping[str, Mapping[str, Any]]) -> None:
+    """:func:`write_mission_values` for several sections at once (``{"robot": {...}, "behaviour": {...}}``),
+    in one replacement of the file: either every value is written or none."""
     target = Path(path).resolve()
     label = str(path)
     try:
@@ -273,27 +279,31 @@ def write_mission_values(path: str | Path, section: str, values: Mapping[str, An
         raise MissionError(f"cannot be read: {exc.strerror or exc}", file=label) from None
     bom = data.startswith(codecs.BOM_UTF8)
     try:
-        text = data.decode("utf-8-sig")
+        new_text = data.decode("utf-8-sig")
     except UnicodeDecodeError:
         raise MissionError("is not UTF-8 text; save it as UTF-8", file=label) from None
+    for section, values in sections.items():
+        try:
+            new_text = update_yaml_mapping(new_text, section, values)
+        except MissionError as exc:
+            exc.file = label
+            raise
+    named = ", ".join(sections)
     try:
-        new_text = update_yaml_mapping(text, section, values)
-    except MissionError as exc:
-        exc.file = label
-        raise
-    try:
-        read_back: Any = yaml.safe_load(new_text)
+        loaded: Any = yaml.safe_load(new_text)
     except yaml.YAMLError as exc:
-        raise MissionError(f"cannot read the file back: {exc}", file=label, field=section) from None
-    for part in section.split("."):
-        read_back = read_back.get(part) if isinstance(read_back, dict) else None
-    wanted = _plain(values)
-    if not isinstance(read_back, dict) or any(read_back.get(k) != v for k, v in wanted.items()):
-        raise MissionError(  # pragma: no cover - a bug in the splicer, never the user's doing
-            f"rewriting {section} did not give the values back ({read_back!r}); the file was not changed",
-            file=label,
-            field=section,
-        )
+        raise MissionError(f"cannot read the file back: {exc}", file=label, field=named) from None
+    for section, values in sections.items():
+        read_back = loaded
+        for part in section.split("."):
+            read_back = read_back.get(part) if isinstance(read_back, dict) else None
+        wanted = _plain(values)
+        if not isinstance(read_back, dict) or any(read_back.get(k) != v for k, v in wanted.items()):
+            raise MissionError(  # pragma: no cover - a bug in the splicer, never the user's doing
+                f"rewriting {section} did not give the values back ({read_back!r}); the file was not changed",
+                file=label,
+                field=section,
+            )
 
     with replacing(target) as tmp:
         tmp.write_bytes((codecs.BOM_UTF8 if bom else b"") + new_text.encode("utf-8"))
@@ -301,7 +311,7 @@ def write_mission_values(path: str | Path, section: str, values: Mapping[str, An
             load_mission(tmp)
         except MissionError as exc:
             raise MissionError(
-                f"after setting {section} the mission would not load ({exc.message}); the file was not changed",
+                f"after setting {named} the mission would not load ({exc.message}); the file was not changed",
                 file=label,
                 line=exc.line,
                 column=exc.column,

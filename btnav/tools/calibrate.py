@@ -11,6 +11,8 @@ in tests and on the robot. Anything that moves the motors stops them on every wa
   offsets = (max + min) / 2 per axis, soft-iron scales from the ratio of the half-ranges (HARDWARE.md).
 - :func:`calibrate_drive`: a timed straight run; encoder ticks over the distance driven give ticks per
   cell (and the wheel circumference that makes the mission say so), the compass gives the drift.
+- :func:`measure_dead_band`: a PWM ramp from 0 in small steps (a turn in place, or a forward drive)
+  until both wheels count; the smallest PWM that moves them, plus a margin, is ``behaviour.min_turn_pwm``.
 
 The results go back into the mission file with :func:`btnav.mission_edit.write_mission_values`.
 """
@@ -26,7 +28,7 @@ from typing import TYPE_CHECKING, TextIO
 from btnav.angles import bearing_gaps, signed_diff_deg, theta_of, wrap_deg
 from btnav.errors import CalibrationError, DriverError
 from btnav.formats.mission import Mission
-from btnav.motion import Motion
+from btnav.motion import Action, Motion
 from btnav.planning.grid import CLOCKWISE
 from btnav.runner.safety import MotionGuard
 
@@ -34,14 +36,19 @@ if TYPE_CHECKING:
     from btnav.drivers.base import DriverSet
 
 __all__ = [
+    "DEAD_BAND_MARGIN",
+    "DEAD_BAND_STEP",
+    "DEAD_BAND_WINDOW_S",
     "DEFAULT_SPIN_PWM",
     "CompassCalibration",
+    "DeadBand",
     "DriveCalibration",
     "calibrate_compass",
     "calibrate_drive",
     "circular_mean_deg",
     "hand_turner",
     "measure_bearings",
+    "measure_dead_band",
     "report_bearings",
 ]
 
@@ -55,6 +62,13 @@ MIN_FIELD_SAMPLES = 20
 MAX_SPREAD_DEG = 10.0
 #: Compass readings averaged before and after the drive run, for the drift.
 DRIFT_SAMPLES = 10
+#: The dead-band ramp: PWM steps of DEAD_BAND_STEP from 0, each held up to DEAD_BAND_WINDOW_S (less once
+#: both wheels have counted). The result is at most one step above the PWM where the wheels start to move.
+DEAD_BAND_STEP = 0.05
+DEAD_BAND_WINDOW_S = 1.0
+#: Added to the measured dead band for ``behaviour.min_turn_pwm``: the band grows as the battery sags, on
+#: carpet and with a load, and a turn stuck in it wastes its stall time (0.5 s) before it raises its PWM.
+DEAD_BAND_MARGIN = 0.05
 
 _WHERE = {
     "forward": "map-forward: toward row 0, the top of the map",
@@ -493,3 +507,117 @@ def calibrate_drive(
         distance_source=source,
         stop_reason=stop_reason,
     )
+
+
+# --- dead band --------------------------------------------------------------------------------------
+
+_RAMPED = {"right": "turning right in place", "left": "turning left in place", "forward": "driving forward"}
+
+
+@dataclass(frozen=True)
+class DeadBand:
+    """The result of a dead-band ramp: ``pwm`` is the smallest PWM of the ramp at which both wheels
+    counted within ``window_s`` (``ticks``: what they counted there), so the motors' dead band lies
+    below it, at most one ``step`` below. ``action`` is ``right`` (a turn in place) or ``forward``."""
+
+    action: str
+    pwm: float
+    ticks: tuple[int, int]
+    step: float
+    window_s: float
+    ramp_s: float
+
+    @property
+    def min_turn_pwm(self) -> float:
+        """What ``behaviour.min_turn_pwm`` should say: the measured PWM plus :data:`DEAD_BAND_MARGIN`."""
+        return round(min(1.0, self.pwm + DEAD_BAND_MARGIN), 2)
+
+    def report(self) -> list[str]:
+        """What ``btnav calibrate drive`` prints about the ramp."""
+        return [
+            f"dead band {_RAMPED[self.action]}: the wheels first counted at PWM {self.pwm:g} "
+            f"(ticks {self.ticks[0]} left, {self.ticks[1]} right; steps of {self.step:g} held up to "
+            f"{self.window_s:g} s, {self.ramp_s:.1f} s in all)"
+        ]
+
+
+def _check_ahead(drivers: DriverSet, stop_cm: float, pwm: float) -> None:
+    try:
+        ahead = drivers.rangefinder.range_cm()
+    except OSError:
+        return
+    if ahead is not None and ahead < stop_cm:
+        raise CalibrationError(
+            f"the dead-band ramp driving forward stopped at PWM {pwm:g}: an obstacle {ahead:.0f} cm ahead; "
+            f"give the robot room"
+        )
+
+
+def _ramp(count: int, step: float) -> Iterator[float]:
+    for k in range(1, count + 1):
+        yield round(min(1.0, k * step), 6)
+
+
+def measure_dead_band(
+    drivers: DriverSet,
+    action: Action = "right",
+    *,
+    stop_cm: float | None = None,
+    step: float = DEAD_BAND_STEP,
+    window_s: float = DEAD_BAND_WINDOW_S,
+    hz: float = 20.0,
+    settle_s: float = 0.5,
+    watchdog_s: float | None = None,
+) -> DeadBand:
+    """Ramp the PWM of ``action`` (``right``/``left``: a turn in place, ``forward``) up from 0 in
+    ``step`` increments, holding each until both wheels have counted at least one tick since it began or
+    ``window_s`` has passed, and return the first PWM at which both counted. The wheels keep turning
+    from one step to the next (no stop in between), so the ramp ends a fraction of a turn or a few cm
+    from where it began. Driving forward, an ultrasonic reading closer than ``stop_cm`` ends the ramp
+    with a :class:`CalibrationError`. Time from ``drivers.clock``; the ramp runs in a
+    :class:`~btnav.runner.safety.MotionGuard` (signals, ``watchdog_s``, the motors stopped on every way
+    out), then waits ``settle_s`` for the wheels to stop.
+
+    Raises :class:`CalibrationError` naming the silent wheel when the wheels never both count up to PWM 1.0.
+    """
+    if action not in _RAMPED:
+        raise ValueError(f"dead-band ramp action {action!r} is not one of {', '.join(_RAMPED)}")
+    if not (0.0 < step <= 0.5):
+        raise ValueError(f"dead-band ramp step {step} must be in (0, 0.5]")
+    if not (window_s > 0 and math.isfinite(window_s)):
+        raise ValueError(f"dead-band window {window_s} s must be a positive number")
+    _check_rate(hz)
+    clock = drivers.clock
+    polls = max(1, math.ceil(window_s * hz))
+    best = (0, 0)
+    found: tuple[float, tuple[int, int]] | None = None
+    t0 = clock.now_s()
+    with MotionGuard(drivers.motors, watchdog_s=watchdog_s) as guard:
+        for pwm in _ramp(math.ceil(1.0 / step - 1e-9), step):
+            start = drivers.encoders.ticks()
+            drivers.motors.apply(Motion(action, pwm))
+            t_step = clock.now_s()
+            for j in range(1, polls + 1):
+                clock.wait_until(t_step + min(j / hz, window_s))
+                guard.feed()
+                now = drivers.encoders.ticks()
+                counted = (abs(int(now[0]) - int(start[0])), abs(int(now[1]) - int(start[1])))
+                best = (max(best[0], counted[0]), max(best[1], counted[1]))
+                if stop_cm is not None and action == "forward":
+                    _check_ahead(drivers, stop_cm, pwm)
+                if min(counted) >= 1:
+                    found = (pwm, counted)
+                    break
+            if found is not None:
+                break
+    ramp_s = clock.now_s() - t0
+    clock.wait_until(clock.now_s() + settle_s)
+    if found is None:
+        silent = [side for side, n in zip(("left", "right"), best) if n == 0]
+        which = " and ".join(silent) + (" wheels" if len(silent) == 2 else " wheel")
+        raise CalibrationError(
+            f"no dead band found: the {which} never counted while {_RAMPED[action]} at PWM up to 1.0 "
+            f"(at most {best[0]} ticks left, {best[1]} right in {window_s:g} s); check the motors' power and "
+            f"wiring and the encoders (btnav doctor --move drives each wheel)"
+        )
+    return DeadBand(action=action, pwm=found[0], ticks=found[1], step=step, window_s=window_s, ramp_s=ramp_s)
