@@ -98,10 +98,15 @@ class ImageError(ValueError):
 
 
 def read_ros_map(path: str | Path) -> RosMap:
-    """Read a map_server YAML and its image; every problem is one :class:`MissionError` naming the file."""
+    """Read a map_server YAML and its image; every problem is one :class:`MissionError` naming the file.
+
+    The image must lie in the YAML's folder or under it (links resolved), as a mission's own files must
+    lie in the mission's, unless the user sets ``BTNAV_MAP_ANYWHERE=1``: a map from someone else cannot
+    make btnav read ``/etc/shadow`` or ``../../secret.pgm``. The refusal names the YAML's line and ``image``.
+    """
     doc = Document(path, "ROS map")
     meta = _read_yaml(doc)
-    image_path = Path(doc.file).parent / meta.image
+    image_path = doc.include(doc.mapping(doc.root, "")["image"][1], "image", "map image (PGM or PNG)")
     data = _read_bytes(image_path)
     try:
         image = decode_image(data)

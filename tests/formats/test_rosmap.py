@@ -351,6 +351,54 @@ def test_image_that_is_not_a_regular_file(tmp_path):
         read_ros_map(path)
 
 
+@pytest.mark.parametrize("image", ["/etc/shadow", "../../secret.pgm", "../secret.pgm", "link/secret.pgm"])
+def test_image_outside_the_yamls_folder_is_refused(tmp_path, monkeypatch, image):
+    """A hostile map YAML naming an image outside its folder (absolute, ``..`` or through a link) is one
+    line at the YAML's ``image`` line, and nothing is read; BTNAV_MAP_ANYWHERE=1 lets a user allow it."""
+    monkeypatch.delenv("BTNAV_MAP_ANYWHERE", raising=False)
+    (tmp_path / "a" / "b").mkdir(parents=True)
+    for folder in (tmp_path, tmp_path / "a"):
+        (folder / "secret.pgm").write_bytes(pgm(SAVED))
+    (tmp_path / "a" / "b" / "link").symlink_to(tmp_path, target_is_directory=True)
+    path = write_map(tmp_path / "a" / "b", pgm(SAVED))
+    path.write_text(path.read_text().replace("image: map.pgm", f"image: {image}"))
+    with pytest.raises(MissionError) as exc:
+        read_ros_map(path)
+    assert (exc.value.file, exc.value.line, exc.value.field) == (str(path), 1, "image")
+    assert "outside the ROS map's folder" in exc.value.message and "BTNAV_MAP_ANYWHERE=1" in exc.value.message
+    assert str(exc.value).count("\n") == 0
+    if image != "/etc/shadow":
+        monkeypatch.setenv("BTNAV_MAP_ANYWHERE", "1")
+        assert read_ros_map(path).classes.shape == (5, 7)
+
+
+def test_image_in_a_folder_under_the_yaml_is_read(tmp_path):
+    """An image in a folder under the YAML's (``images/map.pgm``) is inside it, and read."""
+    path = write_map(tmp_path, b"")
+    (tmp_path / "images").mkdir()
+    (tmp_path / "images" / "map.pgm").write_bytes(pgm(SAVED))
+    path.write_text(path.read_text().replace("image: map.pgm", "image: images/map.pgm"))
+    assert read_ros_map(path).classes.shape == (5, 7)
+
+
+def test_hostile_image_path_in_a_mission_and_import_map_is_one_line(tmp_path, monkeypatch, capsys):
+    """Through a mission's ``map: {ros: ...}`` and through ``btnav import-map``, an image outside the map's
+    folder is one line naming the ROS YAML's file:line and ``image``, exit 2."""
+    monkeypatch.delenv("BTNAV_MAP_ANYWHERE", raising=False)
+    (tmp_path / "secret.pgm").write_bytes(pgm(SAVED))
+    yaml_path = write_map(tmp_path / "maps", pgm(SAVED))
+    yaml_path.write_text(yaml_path.read_text().replace("image: map.pgm", "image: ../secret.pgm"))
+    mission = tmp_path / "m.yaml"
+    mission.write_text(ROS_MISSION.format(ros="maps/map.yaml"))
+    with pytest.raises(MissionError, match=rf"^{yaml_path}:1:8: error: image: '../secret.pgm' is outside"):
+        load_mission(mission)
+    assert main(["check", str(mission)]) == 2
+    assert main(["import-map", str(yaml_path), "-o", str(tmp_path / "g.txt")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 2 and err.count(f"{yaml_path}:1:8: error: image: ") == 2
+    assert not (tmp_path / "g.txt").exists()
+
+
 @pytest.mark.parametrize(
     "change, line, field",
     [
