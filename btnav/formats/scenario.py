@@ -277,7 +277,8 @@ def load_scenario(path: str | Path, mission: Mission) -> Scenario:
         )
     robot = _robot(doc, entries["robot"][1]) if "robot" in entries else SimRobotConfig()
     obstacles = tuple(
-        _obstacle(doc, node, join("obstacles", i), truth) for i, node in enumerate(_items(doc, entries, "obstacles"))
+        _obstacle(doc, node, join("obstacles", i), truth, mission)
+        for i, node in enumerate(_items(doc, entries, "obstacles"))
     )
     faults: list[Fault] = []
     kidnaps: list[Kidnap] = []
@@ -286,7 +287,7 @@ def load_scenario(path: str | Path, mission: Mission) -> Scenario:
         fields = doc.mapping(node, where)
         kind = fields.get("kind")
         if kind is not None and isinstance(kind[1], yaml.ScalarNode) and kind[1].value == "kidnap":
-            kidnaps.append(_kidnap(doc, node, where, truth))
+            kidnaps.append(_kidnap(doc, node, where, truth, mission))
         else:
             faults.append(_fault(doc, node, where))
     return Scenario(
@@ -325,7 +326,7 @@ def _fault(doc: Document, node: yaml.Node, where: str) -> Fault:
     return fault
 
 
-def _kidnap(doc: Document, node: yaml.Node, where: str, truth: Grid) -> Kidnap:
+def _kidnap(doc: Document, node: yaml.Node, where: str, truth: Grid, mission: Mission) -> Kidnap:
     kidnap: Kidnap = build(doc, Kidnap, node, where)
     cell_node = doc.mapping(node, where)["cell"][1]
     if not truth.in_bounds(kidnap.cell):
@@ -340,6 +341,13 @@ def _kidnap(doc: Document, node: yaml.Node, where: str, truth: Grid) -> Kidnap:
             node=cell_node,
             field=join(where, "cell"),
         )
+    if kidnap.at_s == 0 and kidnap.cell == mission.start_cell:
+        raise doc.error(
+            f"{list(kidnap.cell)} is the start cell (key point {mission.start}), where the robot stands at at_s 0: "
+            f"nothing would happen; give another cell, or a later at_s",
+            node=cell_node,
+            field=join(where, "cell"),
+        )
     return kidnap
 
 
@@ -350,7 +358,7 @@ def _items(doc: Document, entries: dict[str, tuple[yaml.Node, yaml.Node]], key: 
     return doc.sequence(entries[key][1], key)
 
 
-def _obstacle(doc: Document, node: yaml.Node, path: str, truth: Grid) -> Obstacle:
+def _obstacle(doc: Document, node: yaml.Node, path: str, truth: Grid, mission: Mission) -> Obstacle:
     entries = doc.mapping(node, path)
     doc.unknown_keys(entries, ["cell", "walk", "from_s", "to_s", "step_s"], path)
     if ("cell" in entries) == ("walk" in entries):
@@ -395,4 +403,12 @@ def _obstacle(doc: Document, node: yaml.Node, path: str, truth: Grid) -> Obstacl
         )
     if to_s is not None and to_s < from_s:
         raise doc.error("to_s must not be before from_s", node=entries["to_s"][1], field=join(path, "to_s"))
+    if from_s == 0 and walk[0] == mission.start_cell:
+        first = entries["cell"][1] if "cell" in entries else doc.sequence(entries["walk"][1], join(path, "walk"))[0]
+        raise doc.error(
+            f"{list(walk[0])} is the start cell (key point {mission.start}), where the robot stands at t = 0; put "
+            f"the obstacle on another cell, or give from_s > 0 (it then appears once the robot has left)",
+            node=first,
+            field=join(path, "cell") if "cell" in entries else join(join(path, "walk"), 0),
+        )
     return Obstacle(walk=walk, from_s=from_s, to_s=to_s, step_s=step_s)

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import dataclasses
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -10,7 +12,7 @@ import pytest
 from btnav.errors import MissionError
 from btnav.formats.mission import Mission, load_mission
 from btnav.formats.scenario import Fault, Kidnap, Obstacle, Scenario, SimRobotConfig, load_scenario
-from tests.helpers import MISSIONS
+from tests.helpers import MISSIONS, REPO
 
 # A 4 x 5 map with walls at (1, 1) and (3, 3).
 MISSION = """\
@@ -167,6 +169,49 @@ def test_walk_with_a_step_that_is_not_a_neighbour(scenario_error, walk, field):
     exc = scenario_error(f"obstacles:\n  - walk: {walk}\n    step_s: 1\n")
     assert where(exc) == (2, field)
     assert "not one step" in exc.message
+
+
+@pytest.mark.parametrize(
+    ("text", "line", "field"),
+    [
+        ("obstacles:\n  - {cell: [0, 0]}\n", 2, "obstacles[0].cell"),
+        ("obstacles:\n  - cell: [2, 2]\n  - {cell: [0, 0], from_s: 0, to_s: 9}\n", 3, "obstacles[1].cell"),
+        ("obstacles:\n  - walk: [[0, 0], [0, 1]]\n    step_s: 1\n", 2, "obstacles[0].walk[0]"),
+    ],
+)
+def test_an_obstacle_on_the_start_cell_at_t0_is_refused(scenario_error, text, line, field):
+    """A person or box on the start cell at t = 0 (where the robot stands) is one line at that cell,
+    saying to move it or to give from_s > 0."""
+    exc = scenario_error(text)
+    assert where(exc) == (line, field)
+    assert "[0, 0] is the start cell (key point home)" in exc.message and "from_s > 0" in exc.message
+
+
+def test_an_obstacle_reaching_the_start_later_is_accepted(tmp_path, mission):
+    """On the start cell from a later from_s, or a walker stepping onto it later, is a fine scenario."""
+    path = tmp_path / "s.yaml"
+    path.write_text("obstacles:\n  - {cell: [0, 0], from_s: 2}\n  - {walk: [[1, 0], [0, 0]], step_s: 1}\n")
+    assert [o.walk[0] for o in load_scenario(path, mission).obstacles] == [(0, 0), (1, 0)]
+
+
+def test_a_kidnap_to_the_start_cell_at_t0_is_refused(scenario_error):
+    """Carrying the robot at at_s 0 to the start cell, where it stands, would do nothing: one line at the cell."""
+    exc = scenario_error("faults:\n  - {kind: kidnap, at_s: 0, cell: [0, 0]}\n")
+    assert where(exc) == (2, "faults[0].cell") and "nothing would happen" in exc.message
+
+
+def test_an_obstacle_on_the_start_is_exit_2_on_the_command_line(tmp_path):
+    """`btnav run --scenario` with a box on the start cell: one line naming scenario:line:col and the field, exit 2."""
+    scenario = tmp_path / "box.yaml"
+    scenario.write_text("# a box where the robot starts\nobstacles:\n  - {cell: [9, 0]}\n")
+    out = subprocess.run(
+        [sys.executable, "-m", "btnav", "run", str(MISSIONS / "paper.yaml"), "--scenario", str(scenario)],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+    )
+    assert out.returncode == 2 and out.stderr.count("\n") == 1
+    assert out.stderr.startswith(f"{scenario}:3:") and "obstacles[0].cell: [9, 0] is the start cell" in out.stderr
 
 
 def test_walk_without_step_s(scenario_error):
