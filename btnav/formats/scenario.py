@@ -312,6 +312,13 @@ def _robot(doc: Document, node: yaml.Node) -> SimRobotConfig:
     return robot
 
 
+def _empty_window(from_s: float, to_s: float) -> str:
+    return (
+        f"to_s {to_s:g} must be after from_s {from_s:g} (from {from_s:g} s to {to_s:g} s is no time at all); "
+        f"give a later to_s, or leave it out to last to the end"
+    )
+
+
 def _fault(doc: Document, node: yaml.Node, where: str) -> Fault:
     fault: Fault = build(doc, Fault, node, where)
     fields = doc.mapping(node, where)
@@ -321,8 +328,8 @@ def _fault(doc: Document, node: yaml.Node, where: str) -> Fault:
             node=fields["to_s"][1],
             field=join(where, "to_s"),
         )
-    if fault.to_s is not None and fault.to_s < fault.from_s:
-        raise doc.error("to_s must not be before from_s", node=fields["to_s"][1], field=join(where, "to_s"))
+    if fault.to_s is not None and fault.to_s <= fault.from_s:
+        raise doc.error(_empty_window(fault.from_s, fault.to_s), node=fields["to_s"][1], field=join(where, "to_s"))
     return fault
 
 
@@ -401,8 +408,8 @@ def _obstacle(doc: Document, node: yaml.Node, path: str, truth: Grid, mission: M
         raise doc.error(
             "a walk of several cells needs step_s (seconds per cell)", node=node, field=join(path, "step_s")
         )
-    if to_s is not None and to_s < from_s:
-        raise doc.error("to_s must not be before from_s", node=entries["to_s"][1], field=join(path, "to_s"))
+    if to_s is not None and to_s <= from_s:
+        raise doc.error(_empty_window(from_s, to_s), node=entries["to_s"][1], field=join(path, "to_s"))
     if from_s == 0 and walk[0] == mission.start_cell:
         first = entries["cell"][1] if "cell" in entries else doc.sequence(entries["walk"][1], join(path, "walk"))[0]
         raise doc.error(

@@ -269,14 +269,29 @@ def test_obstacle_to_s_before_from_s(scenario_error):
     """An obstacle that would leave before it appears is refused at its to_s."""
     exc = scenario_error("obstacles:\n  - {cell: [0, 1], from_s: 5, to_s: 2}\n")
     assert where(exc) == (2, "obstacles[0].to_s")
-    assert "before from_s" in exc.message
+    assert "must be after from_s" in exc.message
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "obstacles:\n  - {cell: [0, 1], from_s: 5, to_s: 5}\n",
+        "faults:\n  - {sensor: compass, kind: error, from_s: 3, to_s: 3}\n",
+        "faults:\n  - {sensor: compass, kind: error, to_s: 0}\n",
+    ],
+)
+def test_an_empty_window_is_refused_at_its_to_s(scenario_error, text):
+    """to_s equal to from_s (an obstacle never there, a fault that never happens) is one line at to_s."""
+    exc = scenario_error(text)
+    assert exc.line == 2 and exc.field is not None and exc.field.endswith("to_s")
+    assert "no time at all" in exc.message and "leave it out" in exc.message
 
 
 def test_fault_to_s_before_from_s(scenario_error):
     """A fault window that ends before it starts is refused on its line."""
     exc = scenario_error("robot: {}\nfaults:\n  - {sensor: range, kind: none, from_s: 5, to_s: 2}\n")
     assert exc.line == 3 and exc.field is not None and exc.field.startswith("faults[0]")
-    assert "before from_s" in exc.message
+    assert "must be after from_s" in exc.message
 
 
 def test_fault_to_s_before_from_s_names_to_s(scenario_error):
