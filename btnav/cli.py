@@ -271,15 +271,28 @@ def _format_for(args: argparse.Namespace, default: str, allowed: Sequence[str]) 
     return default
 
 
-def _write_output(data: str | bytes, out: str | None) -> None:
+def _output_kinds(fmt: str) -> set[str]:
+    """What ``-o FILE`` in ``fmt`` may replace (see :mod:`btnav.formats.outputs`)."""
+    from btnav.formats import outputs
+
+    by_format = {"png": outputs.PNG, "svg": outputs.XML, "xml": outputs.XML, "dot": outputs.DOT}
+    return {by_format[fmt]} if fmt in by_format else {outputs.TEXT, outputs.GRID}
+
+
+def _write_output(data: str | bytes, out: str | None, fmt: str, inputs: dict[str, str | None]) -> None:
+    """``data`` on standard output, or replacing ``out`` whole when it holds nothing precious."""
     if out is None:
         if isinstance(data, bytes):
             raise UsageError("png output is binary: give -o FILE")
         _print_lines(data)
         return
+    from btnav.formats.atomic import replacing
+    from btnav.formats.outputs import check_output
+
+    check_output(out, _output_kinds(fmt), inputs=inputs)
     try:
-        with open(out, "wb") as f:
-            f.write(data.encode() if isinstance(data, str) else data)
+        with replacing(out, durable=False, shared=True) as tmp:
+            tmp.write_bytes(data.encode() if isinstance(data, str) else data)
     except OSError as exc:
         raise UsageError(f"-o {out}: cannot write: {exc.strerror or exc}") from None
 
@@ -293,7 +306,8 @@ def cmd_tree(args: argparse.Namespace) -> int:
     bb.reset(mission)
     root = create_mission_tree(mission)
     fmt = _format_for(args, "ascii", FORMATS)
-    _write_output(render(root, fmt, blackboard=args.blackboard, collapse=args.collapse), args.output)
+    tree = render(root, fmt, blackboard=args.blackboard, collapse=args.collapse)
+    _write_output(tree, args.output, fmt, {"mission": args.mission})
     return EXIT_OK
 
 
@@ -322,10 +336,8 @@ def cmd_map(args: argparse.Namespace) -> int:
                 report = record["report"]
         drive = drive_of(ticks, report)
     fmt = _format_for(args, "text", ("text", "png", "svg"))
-    if fmt == "text":
-        _write_output(text_map(mission, route, drive.cells), args.output)
-    else:
-        _write_output(picture(mission, fmt, route, drive), args.output)
+    drawn = text_map(mission, route, drive.cells) if fmt == "text" else picture(mission, fmt, route, drive)
+    _write_output(drawn, args.output, fmt, {"mission": args.mission, "trace": args.trace})
     return EXIT_OK
 
 
@@ -646,10 +658,12 @@ def _calibrate_drive(
 
 
 def cmd_import_map(args: argparse.Namespace) -> int:
+    from btnav.formats import outputs
     from btnav.formats.atomic import replacing
     from btnav.formats.mission import MAX_GRID_CELLS
     from btnav.formats.rosmap import load_ros_grid
 
+    outputs.check_output(args.output, {outputs.GRID}, inputs={"ROS map": args.ros_map})
     grid, _ = load_ros_grid(args.ros_map, args.cell_size_cm, args.occupied_fraction, MAX_GRID_CELLS)
     try:
         with replacing(args.output, durable=False, shared=True) as tmp:
@@ -665,9 +679,12 @@ def cmd_import_map(args: argparse.Namespace) -> int:
 
 
 def cmd_export_map(args: argparse.Namespace) -> int:
-    from btnav.formats.rosmap import write_ros_map
+    from btnav.formats import outputs
+    from btnav.formats.rosmap import ros_map_image_path, write_ros_map
 
     mission = load_mission(args.mission)
+    for path, kind in ((args.output, outputs.ROS_MAP), (ros_map_image_path(args.output), outputs.PGM)):
+        outputs.check_output(path, {kind}, inputs={"mission": args.mission})
     image = write_ros_map(mission.grid, mission.cell_size_cm, args.output)
     print(
         f"{args.output} + {image}: {mission.grid.rows} x {mission.grid.cols} cells as pixels of "
@@ -723,8 +740,10 @@ def _add_export_map(sub: Any) -> None:
 
 
 def cmd_export_trace(args: argparse.Namespace) -> int:
+    from btnav.formats import outputs
     from btnav.tools.export_trace import export_trace
 
+    outputs.check_output(args.output, {outputs.MCAP}, inputs={"trace": args.trace, "mission": args.mission})
     counts = export_trace(args.trace, args.output, args.mission)
     shown = ", ".join(f"{topic} {n}" for topic, n in counts.items())
     print(f"{args.output}: {counts['/btnav/tick']} ticks; messages: {shown}")

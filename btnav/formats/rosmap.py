@@ -478,10 +478,15 @@ FREE_PIXEL, OCCUPIED_PIXEL = 254, 0
 SAVED_OCCUPIED_THRESH, SAVED_FREE_THRESH = 0.65, 0.25
 
 
+def ros_map_image_path(yaml_path: str | Path) -> Path:
+    """Where :func:`write_ros_map` puts the image of ``yaml_path``: beside it, named the same, ``.pgm``."""
+    return Path(yaml_path).with_suffix(".pgm")
+
+
 def write_ros_map(grid: Grid, cell_size_cm: float, yaml_path: str | Path) -> Path:
     """Write ``grid`` as a map_server map: ``yaml_path`` and a PGM beside it (same name); returns the PGM's path."""
     target = Path(yaml_path)
-    image_path = target.with_suffix(".pgm")
+    image_path = ros_map_image_path(target)
     if image_path == target:
         raise MissionError("the map's YAML needs a name of its own, not .pgm (e.g. MAP.yaml)", file=str(target))
     pixels = np.where(grid.blocked, OCCUPIED_PIXEL, FREE_PIXEL).astype(np.uint8)

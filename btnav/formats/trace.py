@@ -15,14 +15,13 @@ from __future__ import annotations
 import json
 import math
 import os
-import stat
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
 from btnav.errors import TraceError, TraceWriteError, UsageError
-from btnav.formats.files import describe_kind, is_stdin, open_regular
+from btnav.formats.files import is_stdin, open_regular
 from btnav.motion import ACTIONS
 
 __all__ = [
@@ -62,25 +61,10 @@ def check_trace_target(path: str | Path, *, force: bool, not_one_of: Mapping[str
     """Refuse a ``--trace`` path that would destroy something: one of the run's other files
     (``not_one_of`` maps a role such as 'mission' to its path), anything but a regular file, a file that
     is not a btnav trace, and an older trace unless ``force``. A new path or an empty file is fine."""
-    for role, other in not_one_of.items():
-        if other is not None and Path(path).exists() and os.path.samefile(path, other):
-            raise UsageError(f"--trace {path} is the {role} file; give the trace its own file")
-    try:
-        st = os.stat(path)
-    except FileNotFoundError:
-        folder = Path(path).parent
-        if not folder.is_dir():
-            raise UsageError(f"--trace {path}: the folder {folder} does not exist") from None
-        return
-    except OSError as exc:
-        raise UsageError(f"--trace {path}: {exc.strerror or exc}") from None
-    if not stat.S_ISREG(st.st_mode):
-        raise UsageError(f"--trace {path} is {describe_kind(st.st_mode)}; give the path of a file")
-    if st.st_size == 0:
-        return
-    if not is_btnav_trace(path):
-        raise UsageError(f"--trace {path} exists and is not a btnav trace; btnav never replaces it")
-    if not force:
+    from btnav.formats.outputs import TRACE, check_output  # outputs tells a trace by is_btnav_trace
+
+    held = check_output(path, {TRACE}, inputs=not_one_of, option="--trace", what="trace")
+    if held == TRACE and not force:
         raise UsageError(f"--trace {path} holds an older trace; pass --force to replace it")
 
 
