@@ -468,3 +468,12 @@ def test_the_forward_ramp_stops_before_an_obstacle() -> None:
     with pytest.raises(CalibrationError, match=r"stopped at PWM 0.05: an obstacle \d+ cm ahead"):
         measure_dead_band(drivers, "forward", stop_cm=500.0)
     assert world_of(drivers).motion == STOP and world_of(drivers).collisions == 0
+
+
+def test_a_run_that_hits_a_wall_is_refused() -> None:
+    """In a one-cell corridor a robot that veers hits the side wall: the run's ticks are not a calibration."""
+    mission = open_mission(rows=8, cols=1)
+    drivers = sim(mission, drift_cm_per_m=30.0)
+    with pytest.raises(CalibrationError, match="hit something during the run"):
+        calibrate_drive(drivers, mission, seconds=3.0)
+    assert world_of(drivers).collisions >= 1 and world_of(drivers).motion == STOP

@@ -439,6 +439,7 @@ def calibrate_drive(
     heading_before = _mean_heading(drivers, hz)
     ticks_before = drivers.encoders.ticks()
     pose_before = world.pose() if world is not None else None
+    collisions_before = getattr(drivers.world, "collisions", None)
     stop_reason = "time"
     t0 = clock.now_s()
     with MotionGuard(drivers.motors, watchdog_s=watchdog_s) as guard:
@@ -460,6 +461,11 @@ def calibrate_drive(
     ticks_after = drivers.encoders.ticks()
     heading_after = _mean_heading(drivers, hz)
 
+    if collisions_before is not None and drivers.world.collisions > collisions_before:
+        raise CalibrationError(
+            f"the robot hit something during the run (after {driven_s:.1f} s; the simulator saw it): the ticks "
+            f"counted against it say nothing about the distance; start it with room ahead and to the sides"
+        )
     if measured_cm is not None:
         distance, source = float(measured_cm), "measured"
     elif world is not None:
