@@ -18,7 +18,7 @@ from btnav.drivers.sim import SimWorld, build_sim_drivers
 from btnav.errors import CalibrationError, DriverError
 from btnav.formats.mission import Bearings, CompassWiring, DriversConfig, Mission, load_mission
 from btnav.formats.mission_edit import write_mission_values
-from btnav.formats.scenario import Fault, Scenario, SimRobotConfig
+from btnav.formats.scenario import Fault, Scenario, SimRobotConfig, load_scenario
 from btnav.motion import STOP
 from btnav.planning.grid import Grid
 from btnav.runner.safety import Stopped
@@ -31,7 +31,7 @@ from btnav.tools.calibrate import (
     measure_dead_band,
     report_bearings,
 )
-from tests.helpers import InterruptingClock
+from tests.helpers import MISSIONS, InterruptingClock
 from tests.runner.test_safety import SignallingClock
 from tests.test_mission_edit import BLOCK_MISSION, comment_lines, copy_paper
 
@@ -471,9 +471,10 @@ def test_the_forward_ramp_stops_before_an_obstacle() -> None:
 
 
 def test_a_run_that_hits_a_wall_is_refused() -> None:
-    """In a one-cell corridor a robot that veers hits the side wall: the run's ticks are not a calibration."""
-    mission = open_mission(rows=8, cols=1)
-    drivers = sim(mission, drift_cm_per_m=30.0)
+    """The budget robot on the paper mission veers into the wall beside its start within 3 s (the ultrasonic
+    looks ahead, not aside): the ticks counted against the wall are refused, not reported as a calibration."""
+    mission = load_mission(MISSIONS / "paper.yaml")
+    drivers = build_sim_drivers(mission, load_scenario(MISSIONS / "scenarios" / "budget-robot.yaml", mission), seed=0)
     with pytest.raises(CalibrationError, match="hit something during the run"):
         calibrate_drive(drivers, mission, seconds=3.0)
     assert world_of(drivers).collisions >= 1 and world_of(drivers).motion == STOP
