@@ -950,10 +950,10 @@ def _add_calibrate(sub: Any) -> None:
         help="measure bearings, compass offsets, ticks per cell or the motors' dead band",
         description="Calibrate the robot for MISSION: 'bearings' measures the compass bearing of "
         "each map direction (point the robot, press Enter; the paper's set-up step), 'compass' "
-        "spins slowly and finds hard-iron offsets and soft-iron scales, 'drive' measures the "
-        "motors' dead band (the PWM of a turn in place, then of a forward drive, ramped up from 0 in "
-        "steps of 0.05, each held up to 1 s, until both wheels count: the smallest PWM that moves "
-        "them), then drives a measured distance and reports ticks per cell and drift. --write puts "
+        "spins slowly and finds hard-iron offsets and soft-iron scales, 'drive' drives a measured "
+        "distance and reports ticks per cell and drift, then measures the motors' dead band (the PWM "
+        "of a turn in place, then of a forward drive, ramped up from 0 in steps of 0.05, each held up "
+        "to 1 s, until both wheels count: the smallest PWM that moves them). --write puts "
         "the result into the mission file (drive: robot.wheel_circumference_cm and "
         "behaviour.min_turn_pwm = the turn's dead band + 0.05), keeping its comments and layout. "
         "A dead band not found up to PWM 1.0 is one line and exit 2. The motors stop on every way out.",
