@@ -88,6 +88,8 @@ class Checkpointer:
             if not stat.S_ISREG(st.st_mode):
                 raise UsageError(f"{label} is {describe_kind(st.st_mode)}; give the path of a checkpoint file")
             if st.st_size and not is_btnav_state(target):
+                if resume:
+                    load_state(target, mission)  # says what is wrong with the file being resumed
                 raise UsageError(f"{label} exists and is not a btnav checkpoint; btnav never replaces it")
         folder = target.parent
         if target == default_state_path(mission, None):

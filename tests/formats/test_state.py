@@ -177,3 +177,15 @@ def test_resume_refuses_a_tampered_checkpoint(tmp_path, name):
     assert out.returncode == 2, out.stderr
     assert out.stderr.count("\n") == 1 and out.stderr.startswith("btnav run: error: "), out.stderr
     assert out.stdout == ""
+
+
+def test_resume_of_a_damaged_checkpoint_says_what_is_wrong(tmp_path):
+    """``--resume`` of a checkpoint that no longer parses (``json.dump`` writes NaN) names the damage, not
+    "not a btnav checkpoint"; without ``--resume`` the file is still never replaced."""
+    path = tmp_path / "s.json"
+    path.write_text(json.dumps(edited(elapsed_s=float("nan"))))
+    resumed = btnav("run", str(MISSIONS / "paper.yaml"), "--state", str(path), "--resume")
+    assert resumed.returncode == 2 and resumed.stderr.count("\n") == 1, resumed.stderr
+    assert "NaN is not a number a checkpoint holds" in resumed.stderr
+    fresh = btnav("run", str(MISSIONS / "paper.yaml"), "--state", str(path))
+    assert fresh.returncode == 2 and "btnav never replaces it" in fresh.stderr, fresh.stderr
