@@ -409,8 +409,13 @@ def load_grid(doc: Document, node: yaml.Node, path: str) -> tuple[Grid, bytes]:
     def where(r: int | None, c: int | None) -> MissionError:
         if r is None:
             return doc.error("", node=grid_node, field=gpath)
-        # in a literal block each row is its source line without the indentation
+        # in a literal block each row is its source line without the indentation; a one-line scalar
+        # (plain or quoted, without escapes) holds its single row from its start (after the quote)
         column = None if c is None or r >= len(source) else len(source[r]) - len(rows[r]) + c + 1
+        start, end = grid_node.start_mark, grid_node.end_mark
+        one_line = start.line == end.line and "\\" not in doc.text[start.index : end.index]
+        if not literal and c is not None and r == 0 and one_line:
+            column = start.column + 1 + (1 if style in ("'", '"') else 0) + c
         return MissionError("", file=doc.file, line=first + r, column=column, field=gpath)
 
     return _parse(rows, where), "\n".join(rows).encode()

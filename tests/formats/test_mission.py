@@ -382,6 +382,8 @@ def test_a_scenario_given_as_a_mission_says_so(path: Path):
         ("  grid: |\n    ....\n    .#..\n    ....\n", "  grid:\n    - '....'\n    - '...x'\n", 5, 11),
         ("  grid: |\n    ....\n    .#..\n    ....\n", "  grid: [[0, 0, 0, 0], [0, 1, 0]]\n", 3, 24),
         ("  grid: |\n    ....\n    .#..\n    ....\n", "  grid: [[0, 0, 0], [0, 1, 0, 0]]\n", 3, 31),
+        ("  grid: |\n    ....\n    .#..\n    ....\n", '  grid: "..x."\n', 3, 12),
+        ("  grid: |\n    ....\n    .#..\n    ....\n", "  grid: .x..\n", 3, 10),
     ],
     ids=[
         "block-cell",
@@ -392,6 +394,8 @@ def test_a_scenario_given_as_a_mission_says_so(path: Path):
         "block-list",
         "array-short",
         "array-long",
+        "one-line-quoted",
+        "one-line-plain",
     ],
 )
 def test_grid_errors_carry_a_column(write_mission, old, new, line, column):
