@@ -33,11 +33,11 @@ EXPLAINED_MIN = 0.5
 #: What :meth:`MissionBehaviour.turn` reads and writes: a behaviour that turns lists these among its own.
 TURN_READS: tuple[Key[Any], ...] = (
     bb.HEADING_DEG,
+    bb.POSE,
     bb.NOW_S,
     bb.TICKS,
     bb.TURN_GAIN,
     bb.TURN_RATE_DEG_S,
-    bb.COMPASS_BIAS_DEG,
 )
 TURN_WRITES: tuple[Key[Any], ...] = (bb.MOTION, bb.TURN_GAIN)
 
