@@ -19,10 +19,18 @@ _TINY = 1e-12
 
 
 def cast_many(
-    blocked: np.ndarray, cell_cm: float, x: np.ndarray, y: np.ndarray, phi_deg: np.ndarray, limit: float
+    blocked: np.ndarray,
+    cell_cm: float,
+    x: np.ndarray,
+    y: np.ndarray,
+    phi_deg: np.ndarray,
+    limit: float,
+    grazing_deg: float = 0.0,
 ) -> np.ndarray:
     """Distance from each (x, y) cm along map angle ``phi_deg`` (0 forward, clockwise) to the first blocked
-    cell or the map's edge; ``inf`` when none is within ``limit``."""
+    cell or the map's edge; ``inf`` when none is within ``limit``, or when the ray meets that first wall at
+    less than ``grazing_deg`` (an ultrasonic's echo glances off a wall it meets that flat; at a corner the
+    squarer of the two faces counts)."""
     rows, cols = blocked.shape
     solid = blocked.ravel()
     x = np.asarray(x, dtype=float).ravel()
