@@ -52,7 +52,7 @@ def cast_many(
         # Row crossings at or before each column crossing, column crossings strictly before each row one.
         rows_before = np.where(sr != 0, np.clip(np.floor((tx - y0) / gy) + 1.0, 0.0, k.size), 0.0)
         cols_before = np.where(sc != 0, np.clip(np.ceil((ty - x0) / gx), 0.0, k.size), 0.0)
-    best = np.full(x.size, np.inf)
+    first = []
     for t, col, row in (
         (tx, col0 + sc * (k + 1.0), row0 + sr * rows_before),
         (ty, col0 + sc * cols_before, row0 + sr * (k + 1.0)),
@@ -60,5 +60,11 @@ def cast_many(
         outside = (col < 0) | (col >= cols) | (row < 0) | (row >= rows)
         cell = np.where(outside, 0.0, row * cols + col).astype(np.intp)
         hit = (outside | solid[cell]) & (t <= limit)
-        best = np.minimum(best, np.where(hit, t, np.inf).min(axis=1))
+        first.append(np.where(hit, t, np.inf).min(axis=1))
+    on_x, on_y = first  # the nearest hit through a column line (a vertical wall), through a row line
+    best = np.minimum(on_x, on_y)
+    if grazing_deg > 0.0:
+        g = math.sin(grazing_deg * _DEG)
+        square = np.maximum(np.where(on_x <= on_y, np.abs(dx), 0.0), np.where(on_y <= on_x, np.abs(dy), 0.0))
+        best = np.where(square >= g, best, np.inf)
     return best
