@@ -89,6 +89,7 @@ class HistogramFilter:
             sub=p.filter.sub,
             bins=p.filter.bins,
             capacity=p.filter.table_cells,
+            grazing_deg=p.range.grazing_deg,
         )
         self.sub = self.table.sub
         self.step_cm = self.cell_cm / self.sub

@@ -97,6 +97,7 @@ class ParticleFilter:
             sub=p.filter.sub,
             bins=p.filter.bins,
             capacity=p.filter.table_cells,
+            grazing_deg=p.range.grazing_deg,
         )
         self.beam = BeamModel(p.range)
         self.odometry = WheelOdometry(ticks_per_cm, p.motion.track_cm)

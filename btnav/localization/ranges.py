@@ -1,8 +1,8 @@
 """What the ultrasonic should read from any pose, from the static map alone: a lazy, bounded table.
 
 For each free cell the table holds, on a lattice of ``(sub + 1) x (sub + 1)`` points spanning the cell and
-at ``bins`` headings, the nearest wall (or map edge) over the rays of the sensor's cone, capped at
-``reach_cm``, and how much that value jumps to the neighbouring points and headings (a cone edge grazing a
+at ``bins`` headings, the nearest wall (or map edge) over the rays of the sensor's cone that meet their
+wall squarely enough to echo (``grazing_deg``), capped at ``reach_cm``, and how much that value jumps to the neighbouring points and headings (a cone edge grazing a
 wall, a corner: places where a small pose error changes the reading a lot, so a reading there says little).
 A lookup blends the four lattice points around the pose (bilinear; nearest heading bin), so one update of
 hundreds of particles is a few gathers.
@@ -38,6 +38,7 @@ class RangeTable:
         sub: int = 8,
         bins: int = 288,
         capacity: int = 256,
+        grazing_deg: float = 0.0,
     ) -> None:
         if sub < 1 or bins < 4 or capacity < 1:
             raise ValueError(f"sub {sub} must be >= 1, bins {bins} >= 4 and capacity {capacity} >= 1")
@@ -45,6 +46,7 @@ class RangeTable:
         self.rows, self.cols = self.blocked.shape
         self.cell_cm = float(cell_cm)
         self.reach_cm = float(reach_cm)
+        self.grazing_deg = float(grazing_deg)
         self.sub, self.bins = int(sub), int(bins)
         self.bin_deg = 360.0 / self.bins
         self._ray_shifts = sorted({int(round(o / self.bin_deg)) for o in cone_offsets_deg})
@@ -207,7 +209,7 @@ class RangeTable:
         xs = (spec[:, 2:3] + self._px) * cs
         ys = (spec[:, 1:2] + self._py) * cs
         phis = np.repeat(spec[:, 3] * self.bin_deg, self._points)
-        d = np.minimum(cast_many(self.blocked, cs, xs, ys, phis, self.reach_cm), self.reach_cm)
+        d = np.minimum(cast_many(self.blocked, cs, xs, ys, phis, self.reach_cm, self.grazing_deg), self.reach_cm)
         idx = spec[:, :1].astype(np.intp), spec[:, 3:4].astype(np.intp)
         self._ray[idx[0][:, 0], idx[1][:, 0]] = d.reshape(len(to_cast), self._points)
 
