@@ -19,8 +19,8 @@ class MotionNoise:
     scale_mean: float = 0.98  #: body travel per wheel travel, the prior mean (slip makes it < 1)
     scale_sd: float = 0.025  #: its prior spread: a robot that slips 5 % is within 1.2 sd
     scale_walk_per_m: float = 0.005  #: how fast the slip may change (floor, battery), per sqrt(metre)
-    turn_frac: float = 0.04  #: sd of a turn's angle from the encoders, as a fraction of it (track, slip)
-    heading_walk_deg_per_m: float = 1.5  #: unmodelled veer while driving, per sqrt(metre)
+    turn_frac: float = 0.15  #: sd of a turn's angle from the encoders, as a fraction of it (track, slip)
+    heading_walk_deg_per_m: float = 3.0  #: unmodelled veer while driving, per sqrt(metre)
     creep_cm_per_turn: float = 1.5  #: sideways creep of a turn in place, sd per quarter turn
     hold_cm: float = 0.0  #: sd of motion per tick while the encoders stand still (0: standing is standing)
 
@@ -35,8 +35,8 @@ class CompassNoise:
     motor_sd_deg: float = 4.0  #: prior spread of the offset the motors' current puts on it, per unit PWM
     lag_s: float = 0.0  #: how old a reading is when it arrives (HMC5883L at 15 Hz: up to 0.067 s)
     bias_sd_deg: float = 3.0  #: prior spread of the bias at the start (bearings measured once, on site)
-    bias_walk_deg_per_m: float = 3.0  #: how fast the field may change along the floor, per sqrt(metre)
-    bias_turn_deg: float = 0.5  #: how much the bias may differ between headings, per quarter turn
+    bias_walk_deg_per_m: float = 1.0  #: how fast the field may change along the floor, per sqrt(metre)
+    bias_turn_deg: float = 0.3  #: how much the bias may differ between headings, per quarter turn
 
 
 @dataclass(frozen=True)
