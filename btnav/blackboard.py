@@ -67,6 +67,7 @@ SPEED_CM_S: Key[float] = Key("/robot/speed_cm_s")
 TURN_RATE_DEG_S: Key[float] = Key("/robot/turn_rate_deg_s")
 DRIVE_GAIN: Key[float] = Key("/robot/drive_gain")
 TURN_GAIN: Key[float] = Key("/robot/turn_gain")
+MIN_TURN_PWM: Key[float] = Key("/robot/min_turn_pwm")
 REMAINING: Key[list[str]] = Key("/mission/remaining")
 VISITED: Key[list[str]] = Key("/mission/visited")
 LEG: Key[list[Cell]] = Key("/mission/leg")
@@ -103,6 +104,7 @@ def initial_state(mission: Mission) -> dict[Key[Any], Any]:
         TURN_RATE_DEG_S: 0.0,
         DRIVE_GAIN: 1.0,
         TURN_GAIN: 1.0,
+        MIN_TURN_PWM: mission.behaviour.min_turn_pwm,
         REMAINING: [],
         VISITED: [],
         LEG: [],
@@ -136,6 +138,7 @@ KEYS: tuple[Key[Any], ...] = (
     TURN_RATE_DEG_S,
     DRIVE_GAIN,
     TURN_GAIN,
+    MIN_TURN_PWM,
     REMAINING,
     VISITED,
     LEG,

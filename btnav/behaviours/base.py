@@ -38,8 +38,9 @@ TURN_READS: tuple[Key[Any], ...] = (
     bb.TICKS,
     bb.TURN_GAIN,
     bb.TURN_RATE_DEG_S,
+    bb.MIN_TURN_PWM,
 )
-TURN_WRITES: tuple[Key[Any], ...] = (bb.MOTION, bb.TURN_GAIN)
+TURN_WRITES: tuple[Key[Any], ...] = (bb.MOTION, bb.TURN_GAIN, bb.MIN_TURN_PWM)
 
 
 class MissionBehaviour(py_trees.behaviour.Behaviour):
@@ -87,6 +88,10 @@ class MissionBehaviour(py_trees.behaviour.Behaviour):
         self.put(bb.LEG, path)
         return path
 
+    def turner_to(self, target_deg: float) -> Turner:
+        """A turn toward map angle ``target_deg`` with what the motors have taught so far (gain, floor)."""
+        return Turner(self.mission.behaviour, target_deg, self.get(bb.TURN_GAIN), self.get(bb.MIN_TURN_PWM))
+
     def turn(self, turner: Turner) -> TurnStep:
         """One tick of ``turner`` toward its target map angle on the believed heading (the filter's: the
         compass through its bias, smoothed by the wheels), or None while the compass is unreadable; the
@@ -95,6 +100,8 @@ class MissionBehaviour(py_trees.behaviour.Behaviour):
         heading = None if self.get(bb.HEADING_DEG) is None else self.get(bb.POSE)[2]
         turned = turner.step(heading, self.get(bb.NOW_S), self.get(bb.TICKS))
         self.put(bb.MOTION, turned.motion)
+        if turner.min_pwm > self.get(bb.MIN_TURN_PWM):  # a stall taught where these motors start turning
+            self.put(bb.MIN_TURN_PWM, turner.min_pwm)
         target = self.mission.behaviour.turn_speed_deg_s
         if (
             target is not None

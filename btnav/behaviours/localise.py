@@ -236,7 +236,7 @@ class Relocalise(MissionBehaviour):
             self.sweeps += 1
             self.turned = 0.0
             self.last_theta = None
-            self.turner = Turner(self.mission.behaviour, 0.0, self.get(bb.TURN_GAIN))
+            self.turner = self.turner_to(0.0)
             self.command("stop")
             self.feedback_message = f"relocalising at {self.get(bb.CELL)}: {why}"
             return Status.RUNNING

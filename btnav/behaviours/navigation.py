@@ -91,7 +91,7 @@ class AlignHeading(MissionBehaviour):
         target = (theta_of(direction) + steer_deg(self.mission, across)) % 360.0
         if self.turner is None or self.direction != direction:
             self.direction = direction
-            self.turner = Turner(self.mission.behaviour, target, self.get(bb.TURN_GAIN))
+            self.turner = self.turner_to(target)
         self.turner.target_deg = target  # the bias estimate moves as the turn sweeps the walls
         now = self.get(bb.NOW_S)
         turned = self.turn(self.turner)

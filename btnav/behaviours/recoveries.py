@@ -50,7 +50,7 @@ class TryTurn(MissionBehaviour):
         if ahead is not None:
             self.direction = turn(ahead[1], self.quarter_turns)
             self.neighbour = step(self.get(bb.CELL), self.direction)
-            self.turner = Turner(self.mission.behaviour, theta_of(self.direction), self.get(bb.TURN_GAIN))
+            self.turner = self.turner_to(theta_of(self.direction))
 
     def update(self) -> Status:
         if self.direction is None or self.neighbour is None or self.turner is None:

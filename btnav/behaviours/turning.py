@@ -73,14 +73,21 @@ class Turner:
     SETTLE_AFTER_SWINGS = 3
     SETTLE_MAX_DEG = 15.0
 
-    def __init__(self, config: BehaviourConfig, target_deg: float, gain: float = 1.0) -> None:
+    def __init__(
+        self, config: BehaviourConfig, target_deg: float, gain: float = 1.0, min_pwm: float | None = None
+    ) -> None:
+        """``gain`` scales ``turn_pwm`` (a learned motor gain); ``min_pwm`` is the floor learned so far (the
+        PWM that last got a stalled turn moving), never below ``min_turn_pwm``; :attr:`min_pwm` afterwards
+        says what this turn learned."""
         self.config = config
         self.target_deg = target_deg
-        self.pwm = min(1.0, max(config.turn_pwm * gain, config.min_turn_pwm))
-        self.min_pwm = min(config.min_turn_pwm, self.pwm)
+        floor = config.min_turn_pwm if min_pwm is None else max(config.min_turn_pwm, min_pwm)
+        self.pwm = min(1.0, max(config.turn_pwm * gain, floor))
+        self.min_pwm = min(floor, 1.0)
         self.last_error: float | None = None
         self.swings = 0
-        self.boosts = 0
+        self.boosts = 0  # PWM raises over the whole turn
+        self.stalled_boosts = 0  # ... since the wheels last moved
         self.unreadable_since: float | None = None
         self.settling_since: float | None = None
         self.still_heading: float | None = None  # the heading when it last moved, while turning
@@ -138,13 +145,17 @@ class Turner:
             if moved:
                 self.still_heading = heading_deg
         if moved:
+            if self.stalled_boosts:  # a raised PWM moved it: the turn's floor is at least that much
+                self.min_pwm = max(self.min_pwm, self.pwm)
+                self.stalled_boosts = 0
             self.still_since = now_s
             return False
         if now_s - self.still_since < self.STALL_S:
             return False
-        if self.boosts >= self.STALL_BOOSTS:
+        if self.stalled_boosts >= self.STALL_BOOSTS:
             return True
         self.boosts += 1
-        self.pwm = min(1.0, max(self.pwm, self.config.turn_pwm) * self.STALL_BOOST)
+        self.stalled_boosts += 1
+        self.pwm = min(1.0, max(self.pwm * self.STALL_BOOST, self.min_pwm))
         self.still_since = now_s
         return False
