@@ -15,10 +15,10 @@ class MotionNoise:
     """How far the wheel encoders may be wrong about how the body moved."""
 
     track_cm: float = 15.0  #: distance between the wheels (a turn in place of 90 deg rolls each wheel 11.8 cm)
-    along_frac: float = 0.1  #: sd of the distance driven in one tick, as a fraction of it (bounce, missed edges)
+    along_frac: float = 0.2  #: sd of the distance driven in one tick, as a fraction of it (bounce, missed edges)
     scale_mean: float = 0.98  #: body travel per wheel travel, the prior mean (slip makes it < 1)
     scale_sd: float = 0.025  #: its prior spread: a robot that slips 5 % is within 1.2 sd
-    scale_walk_per_m: float = 0.005  #: how fast the slip may change (floor, battery), per sqrt(metre)
+    scale_walk_per_m: float = 0.02  #: how fast the slip may change (floor, battery), per sqrt(metre)
     turn_frac: float = 0.15  #: sd of a turn's angle from the encoders, as a fraction of it (track, slip)
     heading_walk_deg_per_m: float = 3.0  #: unmodelled veer while driving, per sqrt(metre)
     creep_cm_per_turn: float = 1.5  #: sideways creep of a turn in place, sd per quarter turn
@@ -29,7 +29,7 @@ class MotionNoise:
 class CompassNoise:
     """How the compass reading relates to the true heading: the four bearings, a bias, noise, glitches, lag."""
 
-    sd_deg: float = 1.5  #: noise of one reading (HMC5883L: about 1 deg; more with motor current)
+    sd_deg: float = 2.0  #: noise of one reading (HMC5883L: about 1 deg; more with motor current)
     outlier: float = 0.03  #: probability that a reading is garbage (a steel door, a glitch)
     hold_ticks: float = 0.7  #: a held reading (15 Hz under a 20 Hz loop) is this many ticks old, on average
     motor_sd_deg: float = 4.0  #: prior spread of the offset the motors' current puts on it, per unit PWM
@@ -43,8 +43,8 @@ class CompassNoise:
 class RangeNoise:
     """The beam model of the ultrasonic: a hit on the map, an unexpected nearer object, a miss, noise."""
 
-    sd_cm: float = 2.0  #: noise of a reading of the map (HC-SR04: about 1 cm; the table adds its own error)
-    far_sd_per_cm: float = 0.05  #: extra sd per cm beyond ``trusted_cm`` (the paper: unreliable past 1 m)
+    sd_cm: float = 3.0  #: noise of a reading of the map (HC-SR04: about 1 cm; the table adds its own error)
+    far_sd_per_cm: float = 0.08  #: extra sd per cm beyond ``trusted_cm`` (the paper: unreliable past 1 m)
     trusted_cm: float = 100.0  #: readings up to here are as good as the datasheet says
     model_jump: float = 1.0  #: weight of the table's own uncertainty (a cone edge grazing a wall)
     z_hit: float = 0.80  #: share of readings that see the static map
@@ -55,7 +55,7 @@ class RangeNoise:
     max_width_cm: float = 5.0  #: readings within this of the reach count as "at the longest range"
     reach_cm: float = 400.0  #: the longest range the sensor reports (HC-SR04: 4 m)
     grazing_deg: float = 45.0  #: a ray meeting a smooth wall flatter than this hears no echo from it
-    lag_s: float = 0.0  #: how old a reading is (gpiozero's median of 3 pings 60 ms apart: about 0.06 s)
+    lag_s: float = 0.08  #: how old a reading is (gpiozero median of 3 pings 60 ms apart: 0.06-0.12 s)
 
 
 @dataclass(frozen=True)
