@@ -21,6 +21,7 @@ class MotionNoise:
     scale_walk_per_m: float = 0.02  #: how fast the slip may change (floor, battery), per sqrt(metre)
     turn_frac: float = 0.15  #: sd of a turn's angle from the encoders, as a fraction of it (track, slip)
     heading_walk_deg_per_m: float = 3.0  #: unmodelled veer while driving, per sqrt(metre)
+    count_error_rate: float = 0.02  #: share of encoder edges missed or counted twice (no debounce: 0.5-3 %)
     creep_cm_per_turn: float = 1.5  #: sideways creep of a turn in place, sd per quarter turn
     hold_cm: float = 0.0  #: sd of motion per tick while the encoders stand still (0: standing is standing)
 

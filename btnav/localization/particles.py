@@ -105,6 +105,7 @@ class ParticleFilter:
         self._pool = self.rng.standard_normal(_POOL)
         c = p.compass
         count_deg = math.degrees(1.0 / ticks_per_cm / p.motion.track_cm)  # one count of wheel difference
+        self._count_deg = count_deg
         self._compass_var = c.sd_deg**2 + count_deg**2 / 6.0
         sd = math.sqrt(self._compass_var)
         self._roughen = np.array([0.3, 0.3, 0.1, 0.05, 0.0005, 0.05])  # x, y cm; theta, b deg; k; motor deg
@@ -232,7 +233,7 @@ class ParticleFilter:
         dth = math.degrees((dl - dr) / m.track_cm)
         self._turn_rate += 0.3 * (dth - self._turn_rate)
         if dl or dr:
-            self._move(ds, dth)
+            self._move(dl, dr)
         if heading_deg is not None and heading_deg != self._last_heading:
             self._compass(heading_deg, pwm)
             self._last_heading = heading_deg
@@ -256,17 +257,24 @@ class ParticleFilter:
             self._resample()
         self._cached = None
 
-    def _move(self, ds: float, dth: float) -> None:
+    def _move(self, dl: float, dr: float) -> None:
         """Drive and turn each particle by the wheels' travel (times its scale, with noise) along the mean of
         its old and new heading; the bias, the scale and the motor offset take their random walks."""
         m = self.params.motion
         c = self.params.compass
         s = self.s
+        ds = 0.5 * (dl + dr)
+        dth = math.degrees((dl - dr) / m.track_cm)
         metres = abs(ds) * 0.01
         quarters = abs(self._turn_rate) / 90.0
         z = self._normals(7, s.shape[1])
         k = s[K]
-        turn_sd = math.sqrt((m.turn_frac * self._turn_rate) ** 2 + m.heading_walk_deg_per_m**2 * metres)
+        counts = (abs(dl) + abs(dr)) * self.odometry.ticks_per_cm  # each may be missed or doubled
+        turn_sd = math.sqrt(
+            (m.turn_frac * self._turn_rate) ** 2
+            + m.heading_walk_deg_per_m**2 * metres
+            + self._count_deg**2 * m.count_error_rate * counts
+        )
         turn = dth * k + turn_sd * z[0]
         mid = (s[TH] + 0.5 * turn) * _DEG
         dist = ds * k + (m.along_frac * abs(ds)) * z[1]
