@@ -25,7 +25,6 @@ from btnav.behaviours.turning import Turner, TurnState
 from btnav.formats.mission import Mission
 from btnav.localization import LocalizationParams, MotionNoise, ParticleFilter
 from btnav.motion import STOP
-from btnav.planning.raycast import cone_distance, cone_offsets
 
 __all__ = ["LOST_FIT", "Localise", "Relocalise", "make_filter"]
 
@@ -38,8 +37,6 @@ SPREAD_RADIUS_CELLS = 1.5
 MAX_SWEEPS = 3
 #: The seed of the filter's random numbers: the same frames rebuild the same belief (replay).
 SEED = 0
-#: A reading this near a wall of the static map (anywhere in the cone) is that wall.
-WALL_MATCH_CM = 10.0
 #: The measured speed and turn rate are smoothed over about this long.
 SPEED_S = 0.25
 
@@ -93,7 +90,6 @@ class Localise(MissionBehaviour):
     def __init__(self, mission: Mission, name: str = "Localise") -> None:
         super().__init__(name, mission)
         self.filter: ParticleFilter | None = None
-        self._solid = mission.grid.blocked.ravel().tolist()
         self.readings = 0
         self.last: tuple[float, tuple[int, int], float] | None = None  # (time, ticks, heading) a tick ago
         self.lost_since: float | None = None
@@ -149,32 +145,6 @@ class Localise(MissionBehaviour):
             expected, explained = f.ahead(reading)
             self.put(bb.RANGE_EXPECTED_CM, expected)
             self.put(bb.RANGE_EXPLAINED, explained)
-        if self.get(bb.RANGE_EXPLAINED) < 1.0 and reading is not None and self._wall_there(reading):
-            self.put(bb.RANGE_EXPLAINED, 1.0)
-
-    def _wall_there(self, reading: float) -> bool:
-        """Whether the static map has a wall about that far anywhere in the cone (widened by the heading's
-        spread), echoing or not: a wall seen at a grazing angle, which the filter's model does not expect
-        to echo but some sensors (and some floors) do, is a wall all the same, not an obstacle."""
-        est = self.filter.estimate() if self.filter is not None else None
-        if est is None:
-            return False
-        size = self.mission.cell_size_cm
-        grid = self.mission.grid
-        cone = self.mission.robot.ultrasonic_cone_deg + 4.0 * est.theta_sd_deg
-        x, y = (est.col + 0.5) * size, (est.row + 0.5) * size
-        nearest = cone_distance(
-            self._solid,
-            grid.rows,
-            grid.cols,
-            size,
-            x,
-            y,
-            est.theta_deg,
-            cone_offsets(cone, size, reading + size),
-            reading + size,
-        )
-        return reading >= nearest - WALL_MATCH_CM - 2.0 * est.sd_cm
 
     def _speeds(self, now: float, ticks: tuple[int, int] | None, theta: float) -> None:
         """Wheel speed (cm/s, from the encoders) and turn rate (deg/s, from the belief), smoothed."""

@@ -35,10 +35,15 @@ class BeamModel:
         self._far = noise.far_sd_per_cm
         self._trusted = noise.trusted_cm
         self._jump2 = noise.model_jump**2
+        self._glance = noise.glance_echo
 
-    def terms(self, expected: np.ndarray, jump: np.ndarray, z: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(hit, other, peak)`` densities of reading ``z`` per expected range: ``hit + other`` is the
-        likelihood; ``peak`` is what ``hit`` would be had the reading matched the map exactly."""
+    def terms(
+        self, expected: np.ndarray, nearest: np.ndarray, jump: np.ndarray, z: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(hit, other, peak)`` densities of reading ``z`` per expected range ``expected`` (the walls that
+        echo) and ``nearest`` (every wall in the cone, glancing ones too: some floors and sensors hear
+        them; ``glance_echo`` of the hit goes there): ``hit + other`` is the likelihood; ``peak`` is what
+        ``hit`` would be had the reading matched the map exactly."""
         n = self.noise
         z = min(z, n.reach_cm)
         far = np.maximum(expected - self._trusted, 0.0) * self._far
@@ -46,7 +51,9 @@ class BeamModel:
         var = self._var0 + far * far + self._jump2 * (jump * jump)
         d = z - expected
         peak = self._hit / np.sqrt(var)
-        hit = peak * np.exp(-0.5 * (d * d) / var)
+        g = z - nearest
+        k = -0.5 / var
+        hit = peak * ((1.0 - self._glance) * np.exp(k * (d * d)) + self._glance * np.exp(k * (g * g)))
         lam = self._lam
         short = np.where(
             d < 0.0, (self._short * lam * math.exp(-lam * z)) / (1.0 - np.exp(-lam * expected) + 1e-9), 0.0
@@ -54,7 +61,7 @@ class BeamModel:
         flat = self._rand + (self._max if z >= n.reach_cm - n.max_width_cm else 0.0)
         return hit, short + flat, peak
 
-    def likelihood(self, expected: np.ndarray, jump: np.ndarray, z: float) -> np.ndarray:
-        """p(z | e) for each expected range ``e`` (cm) and table uncertainty ``jump`` (cm)."""
-        hit, other, _ = self.terms(expected, jump, z)
+    def likelihood(self, expected: np.ndarray, nearest: np.ndarray, jump: np.ndarray, z: float) -> np.ndarray:
+        """p(z | e) for each expected range ``e`` (cm), nearest wall, and table uncertainty ``jump`` (cm)."""
+        hit, other, _ = self.terms(expected, nearest, jump, z)
         return hit + other

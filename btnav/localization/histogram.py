@@ -173,8 +173,8 @@ class HistogramFilter:
 
     def explained(self, range_cm: float) -> float:
         """Probability that the static map explains ``range_cm`` read now."""
-        e, jump = self._expected(0.0)
-        hit, other, _ = self.beam.terms(e, jump, range_cm)
+        e, nearest, jump = self._expected(0.0)
+        hit, other, _ = self.beam.terms(e, nearest, jump, range_cm)
         total = float((self.p * (hit + other)).sum())
         return float((self.p * hit).sum()) / total if total > 0 else 0.0
 
@@ -238,15 +238,15 @@ class HistogramFilter:
         walk = c.bias_walk_deg_per_m**2 * abs(ds) * 0.01 / self.step_deg**2
         self.p = _blur(p, 0, walk) * self._free
 
-    def _expected(self, lag_s: float) -> tuple[np.ndarray, np.ndarray]:
+    def _expected(self, lag_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         _, turned = self.odometry.since(lag_s)
         bins = np.rint((self.theta - turned) / self.table.bin_deg).astype(np.intp)
         return self.table.lattice(self.origin[0], self.origin[1], self.window, bins)
 
     def _range(self, range_cm: float) -> None:
         f = self.params.filter
-        e, jump = self._expected(self.params.range.lag_s)
-        hit, other, peak = self.beam.terms(e, jump, range_cm)
+        e, nearest, jump = self._expected(self.params.range.lag_s)
+        hit, other, peak = self.beam.terms(e, nearest, jump, range_cm)
         like = hit + other
         total = float((self.p * like).sum())
         self.explained_last = float((self.p * hit).sum()) / total if total > 0 else 0.0

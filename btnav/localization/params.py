@@ -55,7 +55,8 @@ class RangeNoise:
     short_scale_cm: float = 150.0  #: an unexpected object is nearer than this, typically (1 / lambda_short)
     max_width_cm: float = 5.0  #: readings within this of the reach count as "at the longest range"
     reach_cm: float = 400.0  #: the longest range the sensor reports (HC-SR04: 4 m)
-    grazing_deg: float = 45.0  #: a ray meeting a smooth wall flatter than this hears no echo from it
+    grazing_deg: float = 45.0  #: a ray meeting a smooth wall flatter than this hears no echo from it ...
+    glance_echo: float = 0.5  #: ... unless it does (rough walls, other sensors): the hit's share for that
     lag_s: float = 0.08  #: how old a reading is (gpiozero median of 3 pings 60 ms apart: 0.06-0.12 s)
 
 

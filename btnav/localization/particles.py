@@ -192,15 +192,15 @@ class ParticleFilter:
 
     def explained(self, range_cm: float) -> float:
         """Probability that the static map explains ``range_cm`` read now (a position fix, not an obstacle)."""
-        e, jump, w = self._expected(0.0)
-        hit, other, _ = self.beam.terms(e, jump, range_cm)
+        e, nearest, jump, w = self._expected(0.0)
+        hit, other, _ = self.beam.terms(e, nearest, jump, range_cm)
         total = float(w @ (hit + other))
         return float(w @ hit) / total if total > 0 else 0.0
 
     def ahead(self, range_cm: float) -> tuple[float, float]:
         """(the map's mean range ahead now, probability that it explains ``range_cm``): one table lookup."""
-        e, jump, w = self._expected(0.0)
-        hit, other, _ = self.beam.terms(e, jump, range_cm)
+        e, nearest, jump, w = self._expected(0.0)
+        hit, other, _ = self.beam.terms(e, nearest, jump, range_cm)
         norm = float(w.sum())
         total = float(w @ (hit + other))
         mean = float(w @ e) / norm if norm > 0 else math.inf
@@ -208,7 +208,7 @@ class ParticleFilter:
 
     def expected_range(self) -> tuple[float, float]:
         """(mean, sd) of the range the static map predicts ahead now, over the belief."""
-        e, _, w = self._expected(0.0)
+        e, _, _, w = self._expected(0.0)
         norm = float(w.sum())
         if norm <= 0.0:
             return math.inf, 0.0
@@ -304,9 +304,9 @@ class ParticleFilter:
         k = -0.5 / (self._compass_var + hold * hold)
         self.w *= np.exp(k * (r * r)) + self._compass_floor
 
-    def _expected(self, lag_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The map's range and its table uncertainty per particle, for a reading ``lag_s`` old, and the
-        weights (0 where the table had no time to fill that entry this tick)."""
+    def _expected(self, lag_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The map's range, its nearest wall and its table uncertainty per particle, for a reading ``lag_s``
+        old, and the weights (0 where the table had no time to fill that entry this tick)."""
         driven, turned = self.odometry.since(lag_s)
         s = self.s
         x, y, th = s[X], s[Y], s[TH]
@@ -315,15 +315,15 @@ class ParticleFilter:
             x = np.minimum(np.maximum(x - driven * np.sin(rad), _EDGE_CM), self._max_x)
             y = np.minimum(np.maximum(y + driven * np.cos(rad), _EDGE_CM), self._max_y)
             th = wrap360(th - turned)
-        e, jump, valid = self.table.expected(x, y, th, self.params.filter.fill_budget_rays)
-        return e, jump, self.w if valid is None else np.where(valid, self.w, 0.0)
+        e, nearest, jump, valid = self.table.expected(x, y, th, self.params.filter.fill_budget_rays)
+        return e, nearest, jump, self.w if valid is None else np.where(valid, self.w, 0.0)
 
     def _range(self, range_cm: float) -> None:
         f = self.params.filter
-        e, jump, w = self._expected(self.params.range.lag_s)
+        e, nearest, jump, w = self._expected(self.params.range.lag_s)
         if w is not self.w and not w.any():
             return
-        hit, other, peak = self.beam.terms(e, jump, range_cm)
+        hit, other, peak = self.beam.terms(e, nearest, jump, range_cm)
         like = hit + other
         like[e <= 0.0] *= _IN_WALL  # a particle inside a wall
         total = float(w @ like)

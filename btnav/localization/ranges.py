@@ -14,11 +14,12 @@ dropped), so a 1000 x 1000 floor costs what its visited corner does.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
 
-from btnav.localization.rays import cast_many
+from btnav.localization.rays import cast_faces
 
 #: Lattice points on a cell's edge are cast from this far inside it, so they belong to the cell.
 _INSET = 1e-6
@@ -60,6 +61,7 @@ class RangeTable:
         total = capacity + 2
         shape = (total, self.bins, self._points)
         self._cone = np.zeros(shape, dtype=np.float16)
+        self._cone_all = np.zeros(shape, dtype=np.float16)
         self._jump = np.zeros(shape, dtype=np.float16)
         self._ray = np.zeros(shape, dtype=np.float16)
         self._cone_ready = np.zeros((total, self.bins), dtype=bool)
@@ -78,14 +80,15 @@ class RangeTable:
     @property
     def nbytes(self) -> int:
         """Memory held by the table's arrays."""
-        return sum(a.nbytes for a in (self._cone, self._jump, self._ray, self._slot_of, self._stamp))
+        return sum(a.nbytes for a in (self._cone, self._cone_all, self._jump, self._ray, self._slot_of, self._stamp))
 
     def expected(
         self, x: np.ndarray, y: np.ndarray, theta_deg: np.ndarray, budget_rays: int | None = None
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-        """``(range, jump, valid)`` at each pose: the expected reading (cm, at most ``reach_cm``; 0 inside a
-        wall), how far it may jump within a lattice square and a heading bin, and (only when filling the
-        table would have cast more than ``budget_rays`` rays) which values are computed; None: all are.
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+        """``(range, nearest, jump, valid)`` at each pose: the expected reading (cm, at most ``reach_cm``; 0
+        inside a wall), the nearest wall in the cone echoing or not, how far the reading may jump within a
+        lattice square and a heading bin, and (only when filling the table would have cast more than
+        ``budget_rays`` rays) which values are computed; None: all are.
 
         Positions must lie on the map (``0 <= x < cols * cell_cm``, same for y) and headings in [0, 360).
         """
@@ -115,19 +118,20 @@ class RangeTable:
         self._clock += 1
         self._stamp[slots] = self._clock
         base = key * self._points + j0 * (s + 1) + i0
-        t = self._cone.ravel()
-        t00 = t[base]
-        t01 = t[base + 1]
-        t10 = t[base + (s + 1)]
-        t11 = t[base + (s + 2)]
-        top = t00 + (t01 - t00) * fu
-        value = top + (t10 + (t11 - t10) * fu - top) * fv
-        return value, self._jump.ravel()[base], valid
+        values = []
+        for t in (self._cone.ravel(), self._cone_all.ravel()):
+            t00 = t[base]
+            t01 = t[base + 1]
+            t10 = t[base + (s + 1)]
+            t11 = t[base + (s + 2)]
+            top = t00 + (t01 - t00) * fu
+            values.append(top + (t10 + (t11 - t10) * fu - top) * fv)
+        return values[0], values[1], self._jump.ravel()[base], valid
 
-    def lattice(self, row0: int, col0: int, cells: int, bins: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Expected range and jump at the lattice points of a square block of ``cells`` x ``cells`` cells
+    def lattice(self, row0: int, col0: int, cells: int, bins: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Expected range, nearest wall and jump (as :meth:`expected`) at the lattice points of a square block of ``cells`` x ``cells`` cells
         from (row0, col0) (points ``i / sub`` of each cell, ``i < sub``: ``cells * sub`` per side), at each
-        heading bin of ``bins``: two arrays of shape ``(len(bins), cells * sub, cells * sub)``. Cells off
+        heading bin of ``bins``: three arrays of shape ``(len(bins), cells * sub, cells * sub)``. Cells off
         the map read 0, like walls."""
         s = self.sub
         rr = np.arange(row0, row0 + cells)
@@ -150,7 +154,11 @@ class RangeTable:
             None, None, None, :, :
         ]  # (bins, cell row, cell col, j, i)
         idx = idx.transpose(0, 1, 3, 2, 4).reshape(hh.size, cells * s, cells * s)
-        return self._cone.ravel()[idx].astype(np.float64), self._jump.ravel()[idx]
+        return (
+            self._cone.ravel()[idx].astype(np.float64),
+            self._cone_all.ravel()[idx].astype(np.float64),
+            self._jump.ravel()[idx],
+        )
 
     def _fill(self, r: np.ndarray, c: np.ndarray, h: np.ndarray, slots: np.ndarray, budget: int | None) -> None:
         """Compute the (cell, heading) pairs the lookup needs that are not ready yet, the most needed first,
@@ -189,7 +197,9 @@ class RangeTable:
         """The cone's range (the nearest of its rays) and its jump for each (slot, heading bin) of ``pending``."""
         slot, hb = pending[:, 0], pending[:, 1]
         near = (hb[:, None] + np.array([-1, 0, 1]))[:, :, None] + np.array(self._ray_shifts)  # (n, 3, rays)
-        cones = self._ray[slot[:, None, None], near % self.bins].astype(np.float32).min(axis=2)  # (n, 3, points)
+        rays = self._ray[slot[:, None, None], near % self.bins].astype(np.float32)  # (n, 3, rays, points)
+        cones = np.where(rays > 0.0, rays, self.reach_cm).min(axis=2)  # (n, 3, points): the echoing rays
+        self._cone_all[slot, hb] = np.abs(rays[:, 1]).min(axis=1)  # every wall in the cone, echoing or not
         here = cones[:, 1]
         side = self.sub + 1
         turned = (0.5 * np.maximum(np.abs(cones[:, 0] - here), np.abs(cones[:, 2] - here))).reshape(-1, side, side)
@@ -209,7 +219,10 @@ class RangeTable:
         xs = (spec[:, 2:3] + self._px) * cs
         ys = (spec[:, 1:2] + self._py) * cs
         phis = np.repeat(spec[:, 3] * self.bin_deg, self._points)
-        d = np.minimum(cast_many(self.blocked, cs, xs, ys, phis, self.reach_cm, self.grazing_deg), self.reach_cm)
+        d, square = cast_faces(self.blocked, cs, xs, ys, phis, self.reach_cm)
+        d = np.minimum(d, self.reach_cm)
+        glances = (square < math.sin(math.radians(self.grazing_deg))) & (d < self.reach_cm)
+        d = np.where(glances, -d, d)  # stored negative: a wall this ray meets too flat to echo, maybe
         idx = spec[:, :1].astype(np.intp), spec[:, 3:4].astype(np.intp)
         self._ray[idx[0][:, 0], idx[1][:, 0]] = d.reshape(len(to_cast), self._points)
 
@@ -234,7 +247,7 @@ class RangeTable:
     def _grow(self) -> None:
         """Double the pools: only when one lookup spans more cells than they hold."""
         total = len(self._owner)
-        for name in ("_cone", "_jump", "_ray", "_cone_ready", "_ray_ready", "_stamp"):
+        for name in ("_cone", "_cone_all", "_jump", "_ray", "_cone_ready", "_ray_ready", "_stamp"):
             a = getattr(self, name)
             setattr(self, name, np.concatenate([a, np.zeros_like(a)]))
         self._owner.extend([None] * total)

@@ -29,8 +29,19 @@ def cast_many(
 ) -> np.ndarray:
     """Distance from each (x, y) cm along map angle ``phi_deg`` (0 forward, clockwise) to the first blocked
     cell or the map's edge; ``inf`` when none is within ``limit``, or when the ray meets that first wall at
-    less than ``grazing_deg`` (an ultrasonic's echo glances off a wall it meets that flat; at a corner the
-    squarer of the two faces counts)."""
+    less than ``grazing_deg`` (an ultrasonic's echo glances off a wall it meets that flat)."""
+    d, square = cast_faces(blocked, cell_cm, x, y, phi_deg, limit)
+    if grazing_deg > 0.0:
+        d = np.where(square >= math.sin(grazing_deg * _DEG), d, np.inf)
+    return d
+
+
+def cast_faces(
+    blocked: np.ndarray, cell_cm: float, x: np.ndarray, y: np.ndarray, phi_deg: np.ndarray, limit: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(distance, squareness)`` of each ray's first hit (as :func:`cast_many` without grazing): the
+    squareness is the sine of the angle between the ray and the wall it meets (1: head on); at a corner
+    the squarer of the two faces counts."""
     rows, cols = blocked.shape
     solid = blocked.ravel()
     x = np.asarray(x, dtype=float).ravel()
@@ -62,9 +73,5 @@ def cast_many(
         hit = (outside | solid[cell]) & (t <= limit)
         first.append(np.where(hit, t, np.inf).min(axis=1))
     on_x, on_y = first  # the nearest hit through a column line (a vertical wall), through a row line
-    best = np.minimum(on_x, on_y)
-    if grazing_deg > 0.0:
-        g = math.sin(grazing_deg * _DEG)
-        square = np.maximum(np.where(on_x <= on_y, np.abs(dx), 0.0), np.where(on_y <= on_x, np.abs(dy), 0.0))
-        best = np.where(square >= g, best, np.inf)
-    return best
+    square = np.maximum(np.where(on_x <= on_y, np.abs(dx), 0.0), np.where(on_y <= on_x, np.abs(dy), 0.0))
+    return np.minimum(on_x, on_y), square
