@@ -8,9 +8,12 @@ import numpy as np
 
 from btnav.formats.scenario import SimRobotConfig
 from btnav.localization.histogram import HistogramFilter
+from btnav.localization.params import LocalizationParams, RangeNoise
 from tests.localization.drive import CELL, LOOP, drive, room_mission
 
 MISSION = room_mission()
+#: The drives here read the ultrasonic at once (no ping queue), so the filter expects no lag.
+PARAMS = LocalizationParams(range=RangeNoise(lag_s=0.0))
 
 
 def test_tracks_a_robot_with_bias() -> None:

@@ -7,16 +7,24 @@ import math
 import numpy as np
 
 from btnav.formats.scenario import SimRobotConfig
+from btnav.localization.params import LocalizationParams, RangeNoise
 from btnav.localization.particles import ParticleFilter, kld_count
 from tests.localization.drive import CELL, LOOP, drive, room_mission
 
 MISSION = room_mission()
+#: The drives here read the ultrasonic at once (no ping queue), so the filter expects no lag.
+PARAMS = LocalizationParams(range=RangeNoise(lag_s=0.0))
 
 
 def make() -> ParticleFilter:
     b = MISSION.bearings
     return ParticleFilter(
-        MISSION.grid.blocked, CELL, [b.forward, b.right, b.backward, b.left], MISSION.ticks_per_cell / CELL, seed=3
+        MISSION.grid.blocked,
+        CELL,
+        [b.forward, b.right, b.backward, b.left],
+        MISSION.ticks_per_cell / CELL,
+        PARAMS,
+        seed=3,
     )
 
 

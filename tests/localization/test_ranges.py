@@ -29,8 +29,9 @@ def test_exact_on_the_lattice(row: int, col: int, i: int, j: int, b: int) -> Non
     table = RangeTable(BLOCKED, CELL, RAYS)
     x = (col + min(max(i / 8, 1e-6), 1 - 1e-6)) * CELL
     y = (row + min(max(j / 8, 1e-6), 1 - 1e-6)) * CELL
-    value, _, _ = table.expected(np.array([x]), np.array([y]), np.array([b * 1.25]))
-    assert abs(float(value[0]) - _exact(x, y, b * 1.25)) <= 0.002 * 400 + 1e-3
+    value, nearest, _, _ = table.expected(np.array([x]), np.array([y]), np.array([b * 1.25]))
+    assert abs(float(nearest[0]) - _exact(x, y, b * 1.25)) <= 0.002 * 400 + 1e-3
+    assert float(value[0]) >= float(nearest[0]) - 1e-3  # the echoing walls are never nearer than all walls
 
 
 def test_interpolation_errors_are_covered_by_the_jump() -> None:
@@ -42,7 +43,7 @@ def test_interpolation_errors_are_covered_by_the_jump() -> None:
     y = (free[k, 0] + rng.random(400)) * CELL
     th = rng.uniform(0.0, 360.0, 400)
     table = RangeTable(BLOCKED, CELL, RAYS)
-    value, jump, _ = table.expected(x, y, th)
+    _, value, jump, _ = table.expected(x, y, th)
     exact = np.array([_exact(*p) for p in zip(x, y, th)])
     z = np.abs(value - exact) / np.sqrt(4.0 + jump.astype(float) ** 2)
     assert np.mean(z > 3.0) < 0.01
@@ -65,21 +66,21 @@ def test_a_budget_leaves_the_rest_for_later() -> None:
     x = (np.arange(8) + 0.5) * CELL
     y = np.full(8, 0.5 * CELL)
     th = np.full(8, 180.0)
-    _, _, valid = table.expected(x, y, th, budget_rays=100)
+    _, _, _, valid = table.expected(x, y, th, budget_rays=100)
     assert valid is not None and 0 < valid.sum() < 8
     for _ in range(10):
-        _, _, valid = table.expected(x, y, th, budget_rays=100)
+        _, _, _, valid = table.expected(x, y, th, budget_rays=100)
     assert valid is None or valid.all()
 
 
 def test_lattice_block_matches_lookups() -> None:
     """The histogram filter's block read gives the same values as point lookups at those lattice points."""
-    table = RangeTable(BLOCKED, CELL, RAYS)
-    values, _ = table.lattice(4, 3, 2, np.array([0, 72]))
+    table = RangeTable(BLOCKED, CELL, RAYS, grazing_deg=45.0)
+    values, _, _ = table.lattice(4, 3, 2, np.array([0, 72]))
     for bi, b in enumerate((0, 72)):
         for j in (0, 5, 11):
             for i in (0, 7, 15):
                 x = (3 + i / 8) * CELL + 1e-6
                 y = (4 + j / 8) * CELL + 1e-6
-                point, _, _ = table.expected(np.array([x]), np.array([y]), np.array([b * 1.25]))
+                point, _, _, _ = table.expected(np.array([x]), np.array([y]), np.array([b * 1.25]))
                 assert abs(values[bi, j, i] - float(point[0])) < 0.5

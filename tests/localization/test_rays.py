@@ -8,7 +8,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from btnav.localization.rays import cast_many
+from btnav.localization.rays import cast_faces, cast_many
 from btnav.planning.raycast import cast
 
 grids = st.integers(1, 9).flatmap(
@@ -40,3 +40,17 @@ def test_same_as_cast(blocked: np.ndarray, data: st.DataObject) -> None:
     for i in range(n):
         want = cast(solid, rows, cols, cell, xs[i], ys[i], phis[i], limit)
         assert got[i] == want or math.isclose(got[i], want, rel_tol=1e-9, abs_tol=1e-9), (i, got[i], want)
+
+
+@settings(max_examples=50)
+@given(grids, st.data())
+def test_grazing_rays_hear_nothing(blocked: np.ndarray, data: st.DataObject) -> None:
+    """A ray that meets its first wall flatter than the grazing angle reads inf; a squarer one its distance."""
+    rows, cols = blocked.shape
+    x = np.array([data.draw(st.floats(0.0, cols * 50.0 - 1e-6))])
+    y = np.array([data.draw(st.floats(0.0, rows * 50.0 - 1e-6))])
+    phi = np.array([data.draw(st.floats(0.0, 360.0))])
+    d, square = cast_faces(blocked, 50.0, x, y, phi, 1000.0)
+    g = cast_many(blocked, 50.0, x, y, phi, 1000.0, grazing_deg=45.0)
+    assert 0.0 <= square[0] <= 1.0
+    assert g[0] == (d[0] if square[0] >= math.sin(math.radians(45.0)) else math.inf)
