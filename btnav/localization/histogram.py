@@ -235,7 +235,7 @@ class HistogramFilter:
         across = (ds * c.sd_deg * _DEG) ** 2
         var = (along + across) / self.step_cm**2
         p = _blur(_blur(p, 1, var), 2, var)
-        walk = c.bias_walk_deg_per_m**2 * abs(ds) * 0.01 / self.step_deg**2
+        walk = c.bias_sd_deg**2 * 2.0 * abs(ds) * 0.01 / c.bias_length_m / self.step_deg**2
         self.p = _blur(p, 0, walk) * self._free
 
     def _expected(self, lag_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

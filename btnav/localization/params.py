@@ -35,8 +35,8 @@ class CompassNoise:
     hold_ticks: float = 0.7  #: a held reading (15 Hz under a 20 Hz loop) is this many ticks old, on average
     motor_sd_deg: float = 4.0  #: prior spread of the offset the motors' current puts on it, per unit PWM
     lag_s: float = 0.0  #: how old a reading is when it arrives (HMC5883L at 15 Hz: up to 0.067 s)
-    bias_sd_deg: float = 3.0  #: prior spread of the bias at the start (bearings measured once, on site)
-    bias_walk_deg_per_m: float = 1.0  #: how fast the field may change along the floor, per sqrt(metre)
+    bias_sd_deg: float = 3.0  #: spread of the bias about 0 (the bearings were measured on site with it)
+    bias_length_m: float = 2.0  #: the floor's field changes over about this distance (steel shelving)
     bias_turn_deg: float = 0.3  #: how much the bias may differ between headings, per quarter turn
 
 

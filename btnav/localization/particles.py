@@ -286,7 +286,11 @@ class ParticleFilter:
             s[Y] += creep * z[3]
         s[TH] += turn
         s[TH] -= 360.0 * np.floor(s[TH] * (1.0 / 360.0))
-        s[B] += math.sqrt(c.bias_walk_deg_per_m**2 * metres + c.bias_turn_deg**2 * quarters) * z[4]
+        # The bias wanders about 0 as the field does (an Ornstein-Uhlenbeck walk: spread bias_sd_deg,
+        # correlation bias_length_m), so a run of odd readings cannot carry it off for good.
+        pull = min(metres / c.bias_length_m, 1.0)
+        s[B] -= pull * s[B]
+        s[B] += math.sqrt(c.bias_sd_deg**2 * 2.0 * pull + c.bias_turn_deg**2 * quarters) * z[4]
         s[K] += (m.scale_walk_per_m * math.sqrt(metres)) * z[5]
         self._clamp(s)
 
