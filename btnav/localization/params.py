@@ -33,7 +33,7 @@ class CompassNoise:
     sd_deg: float = 2.0  #: noise of one reading (HMC5883L: about 1 deg; more with motor current)
     outlier: float = 0.03  #: probability that a reading is garbage (a steel door, a glitch)
     hold_ticks: float = 0.7  #: a held reading (15 Hz under a 20 Hz loop) is this many ticks old, on average
-    motor_sd_deg: float = 4.0  #: prior spread of the offset the motors' current puts on it, per unit PWM
+    motor_sd_deg: float = 2.5  #: prior spread of the offset the motors' current puts on it, per unit PWM
     lag_s: float = 0.0  #: how old a reading is when it arrives (HMC5883L at 15 Hz: up to 0.067 s)
     bias_sd_deg: float = 3.0  #: spread of the bias about 0 (the bearings were measured on site with it)
     bias_length_m: float = 2.0  #: the floor's field changes over about this distance (steel shelving)

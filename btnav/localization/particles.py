@@ -275,7 +275,8 @@ class ParticleFilter:
             + m.heading_walk_deg_per_m**2 * metres
             + self._count_deg**2 * m.count_error_rate * counts
         )
-        turn = dth * k + turn_sd * z[0]
+        turn = dth + turn_sd * z[0]  # (slip in a turn is the turn's noise: counts missed or doubled
+        # turn the wheels' heading far more than slip does, and must not teach the scale)
         mid = (s[TH] + 0.5 * turn) * _DEG
         dist = ds * k + (m.along_frac * abs(ds)) * z[1]
         s[X] += dist * np.sin(mid)
