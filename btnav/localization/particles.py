@@ -100,6 +100,10 @@ class ParticleFilter:
             grazing_deg=p.range.grazing_deg,
         )
         self.beam = BeamModel(p.range)
+        # A reading at the longest range is left out: a lost echo, a wall met too flat, nothing there, a
+        # ping swallowed by a coat; as evidence "nothing within 4 m" it carried the filter off more often
+        # than it helped (AMCL's likelihood field drops max-range beams for the same reason).
+        self._far_cm = p.range.reach_cm - p.range.max_width_cm
         self.odometry = WheelOdometry(ticks_per_cm, p.motion.track_cm)
         self.rng = np.random.default_rng(seed)
         self._pool = self.rng.standard_normal(_POOL)
@@ -240,7 +244,7 @@ class ParticleFilter:
         self._since_range = (self._since_range[0] + abs(ds), self._since_range[1] + abs(dth))
         f = self.params.filter
         driven, turned = self._since_range
-        if range_cm is not None and (
+        if range_cm is not None and range_cm < self._far_cm and (
             driven >= f.update_min_cm or turned >= f.update_min_deg or now_s - self._last_range_s >= f.still_update_s
         ):
             self._range(range_cm)
