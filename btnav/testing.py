@@ -32,6 +32,7 @@ from btnav.trees.mission import create_mission_tree
 __all__ = [
     "fresh_blackboard",
     "make_mission",
+    "set_pose",
     "set_leg",
     "set_sensors",
     "start_tree",
@@ -119,9 +120,20 @@ def tick(behaviour: py_trees.behaviour.Behaviour, **sensors: Any) -> py_trees.co
 
 
 def set_leg(*cells: Cell) -> None:
-    """Put the robot at the first of ``cells`` with ``cells`` as its leg."""
+    """Put the robot at the centre of the first of ``cells`` (keeping its heading) with ``cells`` as its leg."""
     bb.put(bb.LEG, list(cells))
-    bb.put(bb.CELL, cells[0])
+    set_pose(float(cells[0][0]), float(cells[0][1]), bb.get(bb.POSE)[2])
+
+
+def set_pose(row: float, col: float, theta_deg: float, sd_cm: float = 2.0, cell_cm: float = 60.0) -> None:
+    """Write the belief as the ``Localise`` behaviour would: the pose (cell (r, c) centred at (r, c)), its
+    spread, and the cell and offset that follow; for behaviour tests that run without the filter."""
+    cell = (int(round(row)), int(round(col)))
+    size = cell_cm
+    bb.put(bb.POSE, (row, col, theta_deg % 360.0))
+    bb.put(bb.POSE_SD_CM, sd_cm)
+    bb.put(bb.CELL, cell)
+    bb.put(bb.OFFSET_CM, ((row - cell[0]) * size, (col - cell[1]) * size))
 
 
 def start_tree(mission: Mission) -> py_trees.behaviour.Behaviour:

@@ -207,8 +207,14 @@ class HistogramFilter:
             self._move(ds, old)
         self._since_range = (self._since_range[0] + abs(ds), self._since_range[1] + abs(dth))
         driven, turned = self._since_range
-        if range_cm is not None and range_cm < self._far_cm and (
-            driven >= f.update_min_cm or turned >= f.update_min_deg or now_s - self._last_range_s >= f.still_update_s
+        if (
+            range_cm is not None
+            and range_cm < self._far_cm
+            and (
+                driven >= f.update_min_cm
+                or turned >= f.update_min_deg
+                or now_s - self._last_range_s >= f.still_update_s
+            )
         ):
             self._range(range_cm)
             self._last_range_s = now_s

@@ -244,8 +244,14 @@ class ParticleFilter:
         self._since_range = (self._since_range[0] + abs(ds), self._since_range[1] + abs(dth))
         f = self.params.filter
         driven, turned = self._since_range
-        if range_cm is not None and range_cm < self._far_cm and (
-            driven >= f.update_min_cm or turned >= f.update_min_deg or now_s - self._last_range_s >= f.still_update_s
+        if (
+            range_cm is not None
+            and range_cm < self._far_cm
+            and (
+                driven >= f.update_min_cm
+                or turned >= f.update_min_deg
+                or now_s - self._last_range_s >= f.still_update_s
+            )
         ):
             self._range(range_cm)
             self._last_range_s = now_s

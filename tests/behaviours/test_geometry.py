@@ -1,21 +1,19 @@
-"""The pure geometry of a step: next step, distance to go, steering, the blocked rule, static ranges."""
+"""The pure geometry of a step: next step, straight runs, distance to go, steering, the blocked rule."""
 
 from __future__ import annotations
-
-import math
 
 import pytest
 
 from btnav.behaviours.geometry import (
     MAX_STEER_DEG,
     active_blocked,
+    along_and_across_cm,
     distance_to_go_cm,
     is_blocked,
     mark_blocked,
     next_step,
-    static_range_cm,
     steer_deg,
-    wall_fix_cm,
+    straight_run,
 )
 from btnav.testing import make_mission
 
@@ -38,10 +36,27 @@ def test_distance_to_go_counts_the_offset_along_the_way():
 
 
 def test_steering_points_back_to_the_centre_line_within_limits():
-    """Right of the line while driving forward steers left (negative); far off it is capped."""
-    assert steer_deg(MISSION, (0.0, 10.0), "forward") < 0
-    assert steer_deg(MISSION, (0.0, -10.0), "forward") > 0
-    assert steer_deg(MISSION, (0.0, 500.0), "forward") == -MAX_STEER_DEG
+    """Right of the line steers left (negative); left of it, right; far off it is capped."""
+    assert steer_deg(MISSION, 10.0) < 0
+    assert steer_deg(MISSION, -10.0) > 0
+    assert steer_deg(MISSION, 500.0) == -MAX_STEER_DEG
+
+
+def test_straight_run_ends_where_the_leg_turns():
+    """From the leg's start the run goes up to the last cell before a turn; at the end it is the cell itself."""
+    leg = [(2, 0), (1, 0), (0, 0), (0, 1), (0, 2)]
+    assert straight_run(leg, (2, 0)) == ((0, 0), "forward")
+    assert straight_run(leg, (0, 0)) == ((0, 2), "right")
+    assert straight_run(leg, (0, 2)) == ((0, 2), "right")
+    assert straight_run(leg, (1, 1)) is None and straight_run([(0, 0)], (0, 0)) is None
+
+
+def test_along_and_across_measure_from_the_run_line():
+    """Half a cell before a cell ahead and 5 cm to the left of the line through it, facing right."""
+    size = MISSION.cell_size_cm
+    along, across = along_and_across_cm(MISSION, (1.0 - 5.0 / size, 1.5, 90.0), (1, 2), "right")
+    assert along == pytest.approx(size / 2)
+    assert across == pytest.approx(-5.0)
 
 
 def test_blocked_rule():
@@ -51,22 +66,6 @@ def test_blocked_rule():
     assert not is_blocked(MISSION, 30.0 + b.stop_margin_cm + 1, 30.0)
     assert not is_blocked(MISSION, None, 30.0)
     assert not is_blocked(MISSION, b.obstacle_range_cm, 500.0)
-
-
-def test_static_range_sees_the_map_edge_and_nothing_from_off_the_map():
-    """From cell (1, 0) facing left the map's edge is half a cell away; a position off the map sees nothing."""
-    size = MISSION.cell_size_cm
-    assert static_range_cm(MISSION, (1, 0), (0.0, 0.0), "left", None, centre_only=True) == pytest.approx(size / 2)
-    assert static_range_cm(MISSION, (0, 0), (-size, 0.0), "right", None) == math.inf
-
-
-def test_wall_fix_corrects_only_plausible_differences():
-    """A wall read a few cm nearer than the map says puts the robot that much further along; noise does not."""
-    size = MISSION.cell_size_cm
-    ahead = size / 2  # from (1, 0) the left edge
-    assert wall_fix_cm(MISSION, ahead - 6.0, (1, 0), (0.0, 0.0), "left", None) == pytest.approx(6.0)
-    assert wall_fix_cm(MISSION, ahead - 1.0, (1, 0), (0.0, 0.0), "left", None) == 0.0
-    assert wall_fix_cm(MISSION, ahead - 30.0, (1, 0), (0.0, 0.0), "left", None) == 0.0
 
 
 def test_blocked_cells_expire_and_never_shorten():

@@ -1,4 +1,4 @@
-"""PlanPath, AlignHeading, DriveOneCell: blackboard in, /cmd/motion out, tick by tick."""
+"""PlanPath, AlignHeading, Drive, AtKeyPoint: blackboard in, /cmd/motion out, tick by tick."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import pytest
 from py_trees.common import Status
 
 from btnav import blackboard as bb
-from btnav.behaviours import AlignHeading, DriveOneCell, PlanPath
-from btnav.testing import make_mission, set_leg, tick
+from btnav.behaviours import AlignHeading, AtKeyPoint, Drive, PlanPath
+from btnav.testing import make_mission, set_leg, set_pose, tick
 
 
 def motion() -> bb.Motion:
@@ -44,173 +44,138 @@ def test_plan_path_fails_naming_an_unreachable_target():
     assert "shop" in plan.feedback_message
 
 
-# --- AlignHeading -----------------------------------------------------------------------------------
+# --- AlignHeading: on the believed heading (/robot/pose), toward the run's map angle ---------------------
 
 
 def test_align_turns_the_shorter_way(mission):
-    """At 10° with a target of 350° the shorter way is left (−20°), at turn_pwm."""
-    set_leg((1, 0), (0, 0))  # a step forward: bearing 350
-    align = AlignHeading(mission)
-    assert tick(align, heading_deg=10.0) == Status.RUNNING
-    assert motion() == bb.Motion("left", 0.3)
-    assert tick(align, heading_deg=300.0) == Status.RUNNING
-    assert motion().action == "right"
-
-
-@pytest.mark.parametrize(
-    ("heading", "status"),
-    [(352.0, Status.SUCCESS), (348.0, Status.SUCCESS), (352.1, Status.RUNNING), (347.9, Status.RUNNING)],
-)
-def test_align_tolerance_edges(mission, heading, status):
-    """Within ±2° (inclusive) of the bearing succeeds; just outside keeps turning."""
+    """Facing 10° with a run forward (0°) the shorter way is left; facing 300° it is right."""
     set_leg((1, 0), (0, 0))
-    assert tick(AlignHeading(mission), heading_deg=heading) == status
-
-
-def test_align_success_stops_and_sets_facing(mission):
-    """Aligned: the motors stop and /robot/facing is the step's direction."""
-    set_leg((0, 0), (0, 1))  # right: bearing 80
+    set_pose(1.0, 0.0, 10.0)
     align = AlignHeading(mission)
-    assert tick(align, heading_deg=81.5) == Status.SUCCESS
+    assert tick(align, heading_deg=0.0) == Status.RUNNING and motion() == bb.Motion("left", 0.3)
+    set_pose(1.0, 0.0, 300.0)
+    assert tick(align) == Status.RUNNING and motion().action == "right"
+
+
+@pytest.mark.parametrize(("theta", "status"), [(2.0, Status.SUCCESS), (358.0, Status.SUCCESS), (2.1, Status.RUNNING)])
+def test_align_tolerance_edges(mission, theta, status):
+    """On the run's line, within ±2° (inclusive) of its direction succeeds; just outside keeps turning."""
+    set_leg((1, 0), (0, 0))
+    set_pose(1.0, 0.0, theta)
+    assert tick(AlignHeading(mission), heading_deg=0.0) == status
+
+
+def test_align_aims_back_at_the_line_and_sets_facing(mission):
+    """Ten cm left of a run to the right, it aims a little right of 90°; aligned, it stops and faces right."""
+    set_leg((0, 0), (0, 1))
+    set_pose(-10.0 / 60.0, 0.0, 99.5)  # row -0.17: left of the line when facing right
+    align = AlignHeading(mission)
+    assert tick(align, heading_deg=0.0) == Status.SUCCESS
     assert motion() == bb.STOP and bb.get(bb.FACING) == "right"
+    assert "(99°" in align.feedback_message
 
 
-def test_align_wraps_round_north(mission):
-    """A target of 350° reached from 5° goes left across 0°; inside the band it stops, and succeeds
-    when a fresh reading a moment later is still inside."""
-    set_leg((1, 0), (0, 0))
-    align = AlignHeading(mission)
-    for k, heading in enumerate((5.0, 1.0, 357.0)):
-        assert tick(align, heading_deg=heading, now_s=0.05 * k) == Status.RUNNING
-        assert motion().action == "left"
-    assert tick(align, heading_deg=351.0, now_s=0.15) == Status.RUNNING
-    assert motion() == bb.STOP
-    assert tick(align, heading_deg=351.0, now_s=0.3) == Status.SUCCESS
-
-
-def test_align_turns_again_when_it_coasted_out_of_the_band(mission):
-    """Stopped inside the band, a fresh reading outside it (the robot coasted on) turns again."""
-    set_leg((1, 0), (0, 0))
-    align = AlignHeading(mission)
-    tick(align, heading_deg=10.0, now_s=0.0)
-    assert tick(align, heading_deg=351.0, now_s=0.05) == Status.RUNNING and motion() == bb.STOP
-    assert tick(align, heading_deg=346.0, now_s=0.2) == Status.RUNNING
-    assert motion().action == "right"
-
-
-def test_align_halves_pwm_after_an_overshoot_down_to_min_turn_pwm(mission):
-    """Crossing the band (error changes sign) halves the turn PWM, but never below min_turn_pwm."""
-    set_leg((0, 0), (0, 1))  # bearing 80
-    align = AlignHeading(mission)
-    tick(align, heading_deg=70.0)
-    assert motion() == bb.Motion("right", 0.3)
-    tick(align, heading_deg=90.0)
-    assert motion() == bb.Motion("left", mission.behaviour.min_turn_pwm)
-
-
-def test_align_waits_for_compass_then_fails(mission):
-    """Heading None: stopped and RUNNING until compass_timeout_s, then FAILURE 'compass unreadable'."""
+def test_align_waits_for_the_compass_then_fails(mission):
+    """No compass reading: stopped and RUNNING until compass_timeout_s, then a fault."""
     set_leg((0, 0), (0, 1))
     align = AlignHeading(mission)
-    assert tick(align, heading_deg=None, now_s=1.0) == Status.RUNNING
-    assert motion() == bb.STOP
-    assert tick(align, now_s=2.9) == Status.RUNNING
+    assert tick(align, heading_deg=None, now_s=1.0) == Status.RUNNING and motion() == bb.STOP
     assert tick(align, now_s=3.0) == Status.FAILURE
-    assert "compass unreadable" in align.feedback_message
     assert "compass unreadable" in bb.get(bb.FAULT)
 
 
-def test_align_compass_comes_back(mission):
-    """A heading that returns before the timeout resumes the turn."""
+def test_align_replans_a_leg_the_robot_has_left(mission):
+    """Believed one cell off its leg, the leg is planned again from where the robot is."""
+    set_leg((0, 0), (0, 1), (0, 2))
+    set_pose(2.0, 0.0, 0.0)
+    tick(AlignHeading(mission), heading_deg=0.0)
+    assert bb.get(bb.LEG)[0] == (2, 0) and bb.get(bb.LEG)[-1] == (0, 2)
+
+
+# --- Drive: a straight run by the believed pose --------------------------------------------------------
+
+
+def drive_along(drive: Drive, cols: list[float], **sensors: object) -> list[Status]:
+    statuses = []
+    for i, col in enumerate(cols):
+        set_pose(0.0, col, 90.0)
+        statuses.append(tick(drive, ticks=(i * 5, i * 5), now_s=0.05 * i, **sensors))
+    return statuses
+
+
+def test_drive_runs_the_straight_part_of_the_leg_without_stopping(mission):
+    """Forward from (0, 0) through (0, 1)... to the centre of (0, 5), with no stop at the boundaries."""
+    set_leg((0, 0), (0, 1), (0, 2), (0, 3), (0, 4), (0, 5))
+    drive = Drive(mission)
+    statuses = drive_along(drive, [0.0, 0.6, 1.2, 2.5, 3.5, 4.6, 4.95], range_cm=400.0)
+    assert statuses[:-1] == [Status.RUNNING] * 6
+    assert "to (0, 5)" in drive.feedback_message
+    set_pose(0.0, 5.01, 90.0)
+    assert tick(drive, ticks=(40, 40), now_s=0.4) == Status.SUCCESS and motion() == bb.STOP
+
+
+def test_drive_stops_for_what_the_map_does_not_explain(mission):
+    """A near reading the map explains (a wall) is driven on; one it does not (a person) stops: FAILURE."""
+    set_leg((0, 0), (0, 1), (0, 2))
+    drive = Drive(mission)
+    bb.put(bb.RANGE_EXPLAINED, 1.0)
+    assert drive_along(drive, [0.0, 0.2], range_cm=50.0) == [Status.RUNNING, Status.RUNNING]
+    assert motion().action == "forward"
+    bb.put(bb.RANGE_EXPLAINED, 0.1)
+    set_pose(0.0, 0.3, 90.0)
+    assert tick(drive, ticks=(20, 20), now_s=0.2) == Status.FAILURE and motion() == bb.STOP
+    assert bb.get(bb.OBSTACLE_SEEN)[1] == "right"
+
+
+def test_drive_stops_to_align_or_relocalise(mission):
+    """Heading 10° off the way back to the line, or a belief spread past relocalise_sd_cm: stop, SUCCESS."""
+    set_leg((0, 0), (0, 1), (0, 2))
+    set_pose(0.0, 0.0, 90.0)
+    drive = Drive(mission)
+    tick(drive, ticks=(0, 0), range_cm=400.0)
+    set_pose(0.0, 0.3, 100.0)
+    assert tick(drive, ticks=(5, 5)) == Status.SUCCESS and "aligning again" in drive.feedback_message
+    drive = Drive(mission)
+    tick(drive, ticks=(5, 5))
+    set_pose(0.0, 0.4, 90.0, sd_cm=30.0)
+    assert tick(drive, ticks=(10, 10)) == Status.SUCCESS and "relocalise" in drive.feedback_message
+
+
+def test_drive_holds_without_a_reading_and_fails_on_stuck_wheels(mission):
+    """No range reading: stopped, RUNNING; driving with no ticks for encoder_timeout_s: a fault."""
     set_leg((0, 0), (0, 1))
-    align = AlignHeading(mission)
-    tick(align, heading_deg=None, now_s=1.0)
-    assert tick(align, heading_deg=60.0, now_s=2.5) == Status.RUNNING
-    assert motion().action == "right"
+    set_pose(0.0, 0.0, 90.0)
+    drive = Drive(mission)
+    assert tick(drive, ticks=(0, 0), range_cm=None, now_s=0.0) == Status.RUNNING and motion() == bb.STOP
+    assert tick(drive, range_cm=400.0, now_s=1.0) == Status.RUNNING and motion().action == "forward"
+    assert tick(drive, now_s=3.1) == Status.FAILURE
+    assert "encoders" in bb.get(bb.FAULT)
 
 
-# --- DriveOneCell -----------------------------------------------------------------------------------
+def test_drive_holds_its_speed(mission):
+    """Slower than drive_speed_cm_s, the PWM gain rises; faster, it falls."""
+    set_leg((0, 0), (0, 1), (0, 2))
+    set_pose(0.0, 0.0, 90.0)
+    drive = Drive(mission)
+    tick(drive, ticks=(0, 0), range_cm=400.0, now_s=0.0)
+    bb.put(bb.SPEED_CM_S, 30.0)
+    tick(drive, ticks=(5, 5), now_s=0.5)
+    assert bb.get(bb.DRIVE_GAIN) > 1.0 and motion().pwm > mission.behaviour.forward_pwm
+    bb.put(bb.SPEED_CM_S, 90.0)
+    for k in range(20):
+        tick(drive, ticks=(10 + k, 10 + k), now_s=0.55 + 0.05 * k)
+    assert bb.get(bb.DRIVE_GAIN) < 1.0
 
 
-def test_drive_one_cell_with_uneven_wheels(mission):
-    """Forward at forward_pwm until the mean of both wheels reaches ticks_per_cell; then the cell advances."""
-    set_leg((0, 0), (0, 1))
-    tpc = mission.ticks_per_cell  # 60 / 20.4 * 20 = 58.8
-    drive = DriveOneCell(mission)
-    assert tick(drive, ticks=(0, 0), range_cm=None) == Status.RUNNING
-    assert motion() == bb.Motion("forward", 0.6)
-    assert tick(drive, ticks=(50, 60)) == Status.RUNNING  # mean 55 < 58.8
-    assert bb.get(bb.CELL) == (0, 0)
-    assert tick(drive, ticks=(54, 64)) == Status.SUCCESS  # mean 59
-    assert bb.get(bb.CELL) == (0, 1) and motion() == bb.STOP
-    assert bb.get(bb.OFFSET_CM)[1] == pytest.approx((59 - tpc) / tpc * 60)
+# --- AtKeyPoint ----------------------------------------------------------------------------------------
 
 
-def test_drive_counts_ticks_since_it_started(mission):
-    """Ticks before the drive began do not count."""
-    set_leg((0, 0), (0, 1))
-    drive = DriveOneCell(mission)
-    tick(drive, ticks=(1000, 1000), range_cm=None)
-    assert tick(drive, ticks=(1050, 1050)) == Status.RUNNING
-    assert tick(drive, ticks=(1059, 1059)) == Status.SUCCESS
-
-
-def test_obstacle_appearing_mid_cell_stops_the_robot(mission):
-    """A reading inside the distance still to go plus the margin stops the robot: FAILURE."""
-    set_leg((0, 0), (0, 1))
-    drive = DriveOneCell(mission)
-    assert tick(drive, ticks=(0, 0), range_cm=95.0) == Status.RUNNING  # 95 >= 60 + 15: clear
-    assert tick(drive, ticks=(29, 29), range_cm=40.0) == Status.FAILURE  # 40 < ~30 + 15
-    assert motion() == bb.STOP
-    assert bb.get(bb.OFFSET_CM)[1] == pytest.approx(29 / mission.ticks_per_cell * 60)
-
-
-def test_static_wall_beyond_the_next_cell_is_not_an_obstacle(mission):
-    """A wall half a cell beyond the next cell's centre stays clear all the way."""
-    set_leg((0, 0), (0, 1))
-    drive = DriveOneCell(mission)
-    tpc = mission.ticks_per_cell
-    for t in range(0, 59, 5):
-        travelled = t / tpc * 60
-        wall = 60 + 30 - travelled  # wall at the far edge of the next cell
-        assert tick(drive, ticks=(t, t), range_cm=wall) == Status.RUNNING
-        assert motion().action == "forward"
-
-
-def test_readings_beyond_trusted_range_and_none_are_clear(mission):
-    """Readings at or above obstacle_range_cm and no echo never block."""
-    set_leg((0, 0), (0, 1))
-    drive = DriveOneCell(mission)
-    assert tick(drive, ticks=(0, 0), range_cm=100.0) == Status.RUNNING
-    assert tick(drive, ticks=(1, 1), range_cm=None) == Status.RUNNING
-
-
-def test_drive_resumes_a_cell_after_a_stop(mission):
-    """After a stop mid-cell the next drive only covers what is left of the cell."""
-    set_leg((0, 0), (0, 1))
-    first = DriveOneCell(mission)
-    tick(first, ticks=(0, 0), range_cm=None)
-    assert tick(first, ticks=(30, 30), range_cm=20.0) == Status.FAILURE
-    second = DriveOneCell(mission)
-    tick(second, ticks=(30, 30), range_cm=None)
-    assert tick(second, ticks=(58, 58)) == Status.RUNNING
-    assert tick(second, ticks=(59, 59)) == Status.SUCCESS
-
-
-def test_stuck_encoders_fail_the_drive(mission):
-    """Forward with no encoder ticks for encoder_timeout_s is a fault, with the motors stopped."""
-    set_leg((0, 0), (0, 1))
-    drive = DriveOneCell(mission)
-    tick(drive, ticks=(0, 0), range_cm=None, now_s=0.0)
-    assert tick(drive, now_s=1.9) == Status.RUNNING
-    assert tick(drive, now_s=2.0) == Status.FAILURE
-    assert motion() == bb.STOP and "encoders" in bb.get(bb.FAULT)
-
-
-def test_align_settles_when_the_turn_step_is_wider_than_the_band(mission):
-    """A robot that turns 10° a tick whatever the PWM swings across the ±2° band; after three swings it settles."""
-    set_leg((0, 0), (0, 1))  # bearing 80
-    align = AlignHeading(mission)
-    statuses = [tick(align, heading_deg=h) for h in (74.0, 84.0, 74.0, 84.0)]  # errors +6, -4, +6, -4
-    assert statuses[:3] == [Status.RUNNING] * 3
-    assert statuses[3] == Status.SUCCESS and bb.get(bb.FACING) == "right"  # the third swing, the nearer side
+def test_at_key_point_needs_the_cell_its_centre_and_certainty(mission):
+    """In the key point's cell near its centre and sure of it: SUCCESS; at its edge, or unsure: FAILURE."""
+    at = AtKeyPoint("far", mission)
+    set_pose(0.0, 4.9, 90.0)
+    assert tick(at) == Status.SUCCESS
+    set_pose(0.0, 4.6, 90.0)  # in (0, 5), 24 cm from its centre
+    assert tick(at) == Status.FAILURE
+    set_pose(0.0, 5.0, 90.0, sd_cm=40.0)
+    assert tick(at) == Status.FAILURE
