@@ -6,23 +6,35 @@ from py_trees.common import Status
 
 from btnav import blackboard as bb
 from btnav.behaviours import ObstacleWait, Replan, RetryUntilTimeout, TryBack, TryLeft, TryRight
-from btnav.testing import make_mission, set_leg, tick
+from btnav.testing import make_mission, set_leg, set_pose, tick
+
+#: The map does not explain a reading of 40 cm or less here (what Localise writes for a person).
+UNEXPLAINED = 0.0
 
 
 def test_wait_that_clears(mission):
     """Stopped and RUNNING while blocked, SUCCESS once the reading clears."""
     set_leg((0, 0), (0, 1))
+    bb.put(bb.RANGE_EXPLAINED, UNEXPLAINED)
     wait = ObstacleWait(mission)
     assert tick(wait, range_cm=40.0, now_s=0.0) == Status.RUNNING
     assert bb.get(bb.MOTION) == bb.STOP
     assert tick(wait, range_cm=40.0, now_s=3.0) == Status.RUNNING
     assert "waiting 3.0 / 5 s" in wait.feedback_message
-    assert tick(wait, range_cm=None, now_s=3.5) == Status.SUCCESS
+    assert tick(wait, range_cm=400.0, now_s=3.5) == Status.SUCCESS
+
+
+def test_a_wall_the_map_explains_is_no_reason_to_wait(mission):
+    """A near reading the static map explains (given the belief) does not block."""
+    set_leg((0, 0), (0, 1))
+    bb.put(bb.RANGE_EXPLAINED, 1.0)
+    assert tick(ObstacleWait(mission), range_cm=40.0, now_s=0.0) == Status.SUCCESS
 
 
 def test_wait_that_times_out(mission):
     """Still blocked after obstacle_wait_s: FAILURE."""
     set_leg((0, 0), (0, 1))
+    bb.put(bb.RANGE_EXPLAINED, UNEXPLAINED)
     wait = ObstacleWait(mission)
     assert tick(wait, range_cm=40.0, now_s=10.0) == Status.RUNNING
     assert tick(wait, range_cm=40.0, now_s=14.9) == Status.RUNNING
@@ -37,9 +49,10 @@ def test_try_right_turns_and_finds_the_way_clear():
     right = TryRight(m)
     assert tick(right, heading_deg=350.0, range_cm=30.0, now_s=0.0) == Status.RUNNING
     assert bb.get(bb.MOTION).action == "right"
-    assert tick(right, heading_deg=81.0, range_cm=None, now_s=1.0) == Status.RUNNING  # stopped: settling
+    set_pose(1.0, 1.0, 91.0)  # the belief has turned right
+    assert tick(right, heading_deg=81.0, range_cm=400.0, now_s=1.0) == Status.RUNNING  # stopped: settling
     assert bb.get(bb.MOTION) == bb.STOP
-    assert tick(right, heading_deg=81.0, range_cm=None, now_s=1.2) == Status.SUCCESS
+    assert tick(right, heading_deg=81.0, range_cm=400.0, now_s=1.2) == Status.SUCCESS
     assert bb.get(bb.FACING) == "right"
 
 
@@ -48,6 +61,8 @@ def test_try_right_blocked_marks_the_cell():
     m = make_mission(["...", "...", "..."], home=(2, 1), top=(0, 1))
     bb.reset(m)
     set_leg((1, 1), (0, 1))
+    set_pose(1.0, 1.0, 90.0)
+    bb.put(bb.RANGE_EXPLAINED, UNEXPLAINED)
     right = TryRight(m)
     assert tick(right, heading_deg=80.0, range_cm=20.0, now_s=5.0) == Status.FAILURE
     assert bb.get(bb.BLOCKED) == {(1, 2): 65.0}
@@ -69,12 +84,13 @@ def test_try_directions_are_relative_to_the_blocked_way():
     m = make_mission(["...", "...", "..."], home=(2, 1), top=(0, 1))
     bb.reset(m)
     set_leg((1, 1), (1, 2))  # blocked step: right
-    for behaviour, bearing, facing in (
-        (TryRight(m), 170.0, "backward"),
-        (TryLeft(m), 350.0, "forward"),
-        (TryBack(m), 260.0, "left"),
+    for behaviour, theta, facing in (
+        (TryRight(m), 180.0, "backward"),
+        (TryLeft(m), 0.0, "forward"),
+        (TryBack(m), 270.0, "left"),
     ):
-        assert tick(behaviour, heading_deg=bearing, range_cm=None, now_s=0.0) == Status.SUCCESS
+        set_pose(1.0, 1.0, theta)
+        assert tick(behaviour, heading_deg=0.0, range_cm=400.0, now_s=0.0) == Status.SUCCESS
         assert bb.get(bb.FACING) == facing
 
 
