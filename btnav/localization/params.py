@@ -32,6 +32,7 @@ class CompassNoise:
 
     sd_deg: float = 2.0  #: noise of one reading (HMC5883L: about 1 deg; more with motor current)
     outlier: float = 0.03  #: probability that a reading is garbage (a steel door, a glitch)
+    reset_deg: float = 30.0  #: a reading this far from the whole belief resets the headings to it
     hold_ticks: float = 0.7  #: a held reading (15 Hz under a 20 Hz loop) is this many ticks old, on average
     motor_sd_deg: float = 2.5  #: prior spread of the offset the motors' current puts on it, per unit PWM
     lag_s: float = 0.0  #: how old a reading is when it arrives (HMC5883L at 15 Hz: up to 0.067 s)

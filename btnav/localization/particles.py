@@ -315,6 +315,9 @@ class ParticleFilter:
         r = heading_deg - self.bearings.bearing(th) - self.s[B] - pwm * self.s[M] + 180.0
         r -= 360.0 * np.floor(r * (1.0 / 360.0))
         r -= 180.0
+        if abs(float(self.w @ r)) > c.reset_deg:  # the wheels lost the turn (stuck, lifted): trust the compass
+            self.s[TH] = wrap360(self.s[TH] + r + c.sd_deg * self._normals(1, r.size)[0])
+            return
         hold = self._turn_rate * self.params.compass.hold_ticks
         k = -0.5 / (self._compass_var + hold * hold)
         self.w *= np.exp(k * (r * r)) + self._compass_floor

@@ -1,7 +1,7 @@
 """A tiny kinematic robot for whole-tree tests: it plays the runner's part, one tick at a time.
 
 It turns 9° per tick at turn_pwm, drives 12 cm per tick at forward_pwm, and its ultrasonic sees the
-nearest wall or scripted obstacle straight ahead. Nothing here is clever; it only closes the loop.
+nearest wall or scripted obstacle straight ahead (400 cm, its longest distance, when there is none). Nothing here is clever; it only closes the loop.
 """
 
 from __future__ import annotations
@@ -13,6 +13,8 @@ from btnav.formats.mission import Mission
 from btnav.planning.grid import CLOCKWISE, DIRECTIONS, Cell
 
 DT_S = 0.1
+#: What it reads with nothing ahead (an HC-SR04's longest distance: no reading at all is a dead sensor).
+NOTHING_CM = 400.0
 
 
 class KinematicRobot:
@@ -42,11 +44,11 @@ class KinematicRobot:
         gap = (self.m.bearings.of(CLOCKWISE[(i + 1) % 4]) - a) % 360
         return (a + frac * gap) % 360
 
-    def range_cm(self) -> float | None:
+    def range_cm(self) -> float:
         """Distance to the first blocked cell straight ahead, when facing within 10° of a map direction."""
         k = round(self.theta / 90) % 4
         if abs((self.theta - 90 * k + 180) % 360 - 180) > 10:
-            return None
+            return NOTHING_CM
         d_row, d_col = DIRECTIONS[CLOCKWISE[k]]
         size = self.m.cell_size_cm
         cell = self.cell()
@@ -55,7 +57,7 @@ class KinematicRobot:
             if self.blocked(probe):
                 centre_y, centre_x = (probe[0] + 0.5) * size, (probe[1] + 0.5) * size
                 return abs((centre_y - self.y) * d_row + (centre_x - self.x) * d_col) - size / 2
-        return None
+        return NOTHING_CM
 
     def write_sensors(self) -> None:
         bb.put(bb.NOW_S, self.t)

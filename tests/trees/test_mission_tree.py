@@ -37,7 +37,9 @@ def test_tree_shape_follows_the_tour():
     for part in (
         "Plan path to a",
         "Align heading",
-        "Drive one cell",
+        "Localise",
+        "Relocalise",
+        "Drive",
         "Wait for obstacle",
         "Try right",
         "Try left",
@@ -170,7 +172,7 @@ def test_dead_compass_fails_the_mission_with_the_motors_stopped():
 @pytest.mark.parametrize("turn_step_deg", [1.0, 5.0, 10.0, 30.0])
 @pytest.mark.parametrize("ticks_per_tick", [1, 10, 60])
 def test_a_coarse_fake_robot_still_completes_the_mission(turn_step_deg, ticks_per_tick):
-    """A test robot that turns a fixed step and counts fixed ticks, with no echo ever, completes the tour."""
+    """A test robot that turns a fixed step and counts fixed ticks, with nothing ever in range, completes the tour."""
     from btnav.formats.mission import load_mission
     from tests.helpers import MISSIONS
 
@@ -181,6 +183,7 @@ def test_a_coarse_fake_robot_still_completes_the_mission(turn_step_deg, ticks_pe
         bb.put(bb.NOW_S, i * 0.05)
         bb.put(bb.HEADING_DEG, heading)
         bb.put(bb.TICKS, (ticks, ticks))
+        bb.put(bb.RANGE_CM, 400.0)
         root.tick_once()
         motion = bb.get(bb.MOTION)
         if motion.action in ("left", "right"):
