@@ -26,6 +26,7 @@ class KinematicRobot:
         self.x = (c + 0.5) * mission.cell_size_cm
         self.theta = 90.0 * CLOCKWISE.index(mission.start_facing)
         self.ticks = 0.0
+        self.spin = 0.0  # counts of a turn in place: the left wheel forward for a right turn
         self.t = 0.0
         self.collided = False
 
@@ -63,13 +64,16 @@ class KinematicRobot:
         bb.put(bb.NOW_S, self.t)
         bb.put(bb.HEADING_DEG, self.heading_deg())
         bb.put(bb.RANGE_CM, self.range_cm())
-        bb.put(bb.TICKS, (int(self.ticks), int(self.ticks)))
+        bb.put(bb.TICKS, (int(self.ticks + self.spin), int(self.ticks - self.spin)))
 
     def act(self) -> None:
         motion: bb.Motion = bb.get(bb.MOTION)
         b = self.m.behaviour
         if motion.action in ("left", "right"):
-            self.theta = (self.theta + (9.0 if motion.action == "right" else -9.0) * motion.pwm / b.turn_pwm) % 360
+            turn = (9.0 if motion.action == "right" else -9.0) * motion.pwm / b.turn_pwm
+            self.theta = (self.theta + turn) % 360
+            arc_cm = math.radians(turn) * self.m.robot.track_width_cm / 2  # each wheel's roll
+            self.spin += arc_cm / self.m.cell_size_cm * self.m.ticks_per_cell
         elif motion.action == "forward":
             step = 12.0 * motion.pwm / b.forward_pwm
             self.y -= step * math.cos(math.radians(self.theta))

@@ -178,16 +178,17 @@ def test_a_coarse_fake_robot_still_completes_the_mission(turn_step_deg, ticks_pe
 
     m = load_mission(MISSIONS / "paper.yaml")
     root = start_tree(m)
-    heading, ticks = m.bearings.of(m.start_facing), 0
+    heading, ticks, spin = m.bearings.of(m.start_facing), 0, 0
     for i in range(20000):
         bb.put(bb.NOW_S, i * 0.05)
         bb.put(bb.HEADING_DEG, heading)
-        bb.put(bb.TICKS, (ticks, ticks))
+        bb.put(bb.TICKS, (ticks + spin, ticks - spin))
         bb.put(bb.RANGE_CM, 400.0)
         root.tick_once()
         motion = bb.get(bb.MOTION)
         if motion.action in ("left", "right"):
             heading = (heading + (turn_step_deg if motion.action == "right" else -turn_step_deg)) % 360
+            spin += 1 if motion.action == "right" else -1  # the wheels turn opposite ways
         elif motion.action == "forward":
             ticks += ticks_per_tick
         if root.status != Status.RUNNING:
