@@ -17,7 +17,7 @@ from btnav.motion import STOP, Action, Motion
 from btnav.planning.astar import astar
 from btnav.planning.grid import Cell
 
-__all__ = ["ECHO_HOLD_S", "EXPLAINED_MIN", "TURN_READS", "TURN_WRITES", "MissionBehaviour"]
+__all__ = ["ECHO_HOLD_S", "EXPLAINED_MIN", "TURN_READS", "TURN_WRITES", "MissionBehaviour", "near_centre_cm"]
 
 T = TypeVar("T")
 
@@ -41,6 +41,12 @@ TURN_READS: tuple[Key[Any], ...] = (
     bb.MIN_TURN_PWM,
 )
 TURN_WRITES: tuple[Key[Any], ...] = (bb.MOTION, bb.TURN_GAIN, bb.MIN_TURN_PWM)
+
+
+def near_centre_cm(mission: Mission, sd_cm: float) -> float:
+    """How near a cell's centre the belief must be for the robot to be surely in the cell: half a cell less
+    three spreads (and a margin), so that the truth is inside it."""
+    return max(0.5 * mission.cell_size_cm - 3.0 * sd_cm - 3.0, 0.2 * mission.cell_size_cm)
 
 
 class MissionBehaviour(py_trees.behaviour.Behaviour):

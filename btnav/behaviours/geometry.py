@@ -19,6 +19,7 @@ __all__ = [
     "next_step",
     "steer_deg",
     "straight_run",
+    "toward_centre",
 ]
 
 MAX_STEER_DEG = 12.0
@@ -76,6 +77,18 @@ def straight_run(leg: list[Cell], cell: Cell) -> tuple[Cell, str] | None:
     while j + 1 < len(leg) and direction_between(leg[j], leg[j + 1]) == direction:
         j += 1
     return leg[j], direction
+
+
+def toward_centre(mission: Mission, pose: tuple[float, float, float], cell: Cell, within_cm: float) -> str | None:
+    """The map direction that brings ``pose`` to ``cell``'s centre along its larger offset, or None when the
+    pose is within ``within_cm`` of the centre on both axes (at the end of a leg, what is left to drive)."""
+    size = mission.cell_size_cm
+    d_row, d_col = (cell[0] - pose[0]) * size, (cell[1] - pose[1]) * size
+    if max(abs(d_row), abs(d_col)) <= within_cm:
+        return None
+    if abs(d_row) >= abs(d_col):
+        return "backward" if d_row > 0 else "forward"
+    return "right" if d_col > 0 else "left"
 
 
 def along_and_across_cm(

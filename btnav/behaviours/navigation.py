@@ -6,13 +6,12 @@ from py_trees.common import Status
 
 from btnav import blackboard as bb
 from btnav.angles import signed_diff_deg, theta_of
-from btnav.behaviours.base import TURN_READS, TURN_WRITES, MissionBehaviour
+from btnav.behaviours.base import TURN_READS, TURN_WRITES, MissionBehaviour, near_centre_cm
 from btnav.behaviours.geometry import (
     active_blocked,
     along_and_across_cm,
     distance_to_go_cm,
     steer_deg,
-    straight_run,
 )
 from btnav.behaviours.turning import Turner, TurnState, adapt_gain
 from btnav.formats.mission import Mission
@@ -69,7 +68,16 @@ class AlignHeading(MissionBehaviour):
     """Turn in place to face the leg's next straight run, aimed back at the run's centre line, on the
     believed heading; SUCCESS when aligned (the band judged on a fresh reading after the stop)."""
 
-    READS = (bb.RANGE_CM, bb.RANGE_EXPLAINED, bb.LEG, bb.CELL, bb.OFFSET_CM, bb.OBSTACLE_SEEN, *TURN_READS)
+    READS = (
+        bb.RANGE_CM,
+        bb.RANGE_EXPLAINED,
+        bb.LEG,
+        bb.CELL,
+        bb.OFFSET_CM,
+        bb.OBSTACLE_SEEN,
+        bb.POSE_SD_CM,
+        *TURN_READS,
+    )
     WRITES = (bb.FACING, bb.FAULT, bb.OBSTACLE_SEEN, bb.LEG, *TURN_WRITES)
 
     def __init__(self, mission: Mission, name: str = "Align heading") -> None:
@@ -81,10 +89,10 @@ class AlignHeading(MissionBehaviour):
         self.turner = None
 
     def update(self) -> Status:
-        run = straight_run(self.leg_from_here(), self.get(bb.CELL))
+        run = self.run_from_here()
         if run is None:
             self.command("stop")
-            self.feedback_message = f"{self.get(bb.CELL)} is not on the leg"
+            self.feedback_message = f"{self.get(bb.CELL)} is not on the leg, or there is nothing left to drive"
             return Status.FAILURE
         end, direction = run
         _, across = along_and_across_cm(self.mission, self.get(bb.POSE), end, direction)
@@ -163,14 +171,14 @@ class Drive(MissionBehaviour):
         self.last_motion_s = 0.0
 
     def initialise(self) -> None:
-        self.run = straight_run(self.leg_from_here(), self.get(bb.CELL))
+        self.run = self.run_from_here()
         self.started_s = self.last_motion_s = self.get(bb.NOW_S)
         self.last_ticks = self.get(bb.TICKS)
 
     def update(self) -> Status:
         if self.run is None:
             self.command("stop")
-            self.feedback_message = f"{self.get(bb.CELL)} is not on the leg"
+            self.feedback_message = f"{self.get(bb.CELL)} is not on the leg, or there is nothing left to drive"
             return Status.FAILURE
         end, direction = self.run
         now = self.get(bb.NOW_S)
@@ -224,16 +232,13 @@ class AtKeyPoint(MissionBehaviour):
 
     READS = (bb.CELL, bb.OFFSET_CM, bb.POSE_SD_CM, bb.LOST_S)
 
-    #: Within this share of a cell of the centre.
-    NEAR_CELLS = 0.3
-
     def __init__(self, target: str, mission: Mission) -> None:
         super().__init__(f"At {target}?", mission)
         self.cell = mission.keypoints[target]
 
     def update(self) -> Status:
         offset = self.get(bb.OFFSET_CM)
-        near = self.NEAR_CELLS * self.mission.cell_size_cm
+        near = near_centre_cm(self.mission, self.get(bb.POSE_SD_CM))
         sure = self.get(bb.POSE_SD_CM) <= self.mission.behaviour.relocalise_sd_cm and self.get(bb.LOST_S) == 0.0
         if self.get(bb.CELL) == self.cell and abs(offset[0]) <= near and abs(offset[1]) <= near and sure:
             self.feedback_message = f"at {self.cell}"
