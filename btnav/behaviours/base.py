@@ -94,6 +94,17 @@ class MissionBehaviour(py_trees.behaviour.Behaviour):
         self.put(bb.LEG, path)
         return path
 
+    def run_from_here(self) -> tuple[Cell, str] | None:
+        """The straight run to drive next: along the leg from the robot's cell, or at the leg's last cell
+        toward its centre along the larger offset (None there once the robot is near enough)."""
+        leg, here = self.leg_from_here(), self.get(bb.CELL)
+        run = straight_run(leg, here)
+        if run is None or here != leg[-1]:
+            return run
+        near = near_centre_cm(self.mission, self.get(bb.POSE_SD_CM))
+        direction = toward_centre(self.mission, self.get(bb.POSE), here, near)
+        return None if direction is None else (here, direction)
+
     def turner_to(self, target_deg: float) -> Turner:
         """A turn toward map angle ``target_deg`` with what the motors have taught so far (gain, floor)."""
         return Turner(self.mission.behaviour, target_deg, self.get(bb.TURN_GAIN), self.get(bb.MIN_TURN_PWM))
