@@ -9,7 +9,7 @@ import py_trees
 from py_trees.common import Access, Status
 
 from btnav import blackboard as bb
-from btnav.behaviours.geometry import is_blocked
+from btnav.behaviours.geometry import is_blocked, straight_run, toward_centre
 from btnav.behaviours.turning import Turner, TurnState, TurnStep, adapt_gain
 from btnav.blackboard import Key, ObstacleSeen
 from btnav.formats.mission import Mission
