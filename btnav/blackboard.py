@@ -63,6 +63,7 @@ RANGE_EXPECTED_CM: Key[float] = Key("/robot/range_expected_cm")
 RANGE_EXPLAINED: Key[float] = Key("/robot/range_explained")
 SPREAD_CELLS: Key[float | None] = Key("/robot/spread_cells")
 LOST_S: Key[float] = Key("/robot/lost_s")
+RANGE_USED: Key[int] = Key("/robot/range_used")
 SPEED_CM_S: Key[float] = Key("/robot/speed_cm_s")
 TURN_RATE_DEG_S: Key[float] = Key("/robot/turn_rate_deg_s")
 DRIVE_GAIN: Key[float] = Key("/robot/drive_gain")
@@ -100,6 +101,7 @@ def initial_state(mission: Mission) -> dict[Key[Any], Any]:
         RANGE_EXPLAINED: 1.0,
         SPREAD_CELLS: None,
         LOST_S: 0.0,
+        RANGE_USED: 0,
         SPEED_CM_S: 0.0,
         TURN_RATE_DEG_S: 0.0,
         DRIVE_GAIN: 1.0,
@@ -134,6 +136,7 @@ KEYS: tuple[Key[Any], ...] = (
     RANGE_EXPLAINED,
     SPREAD_CELLS,
     LOST_S,
+    RANGE_USED,
     SPEED_CM_S,
     TURN_RATE_DEG_S,
     DRIVE_GAIN,

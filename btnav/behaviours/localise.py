@@ -85,6 +85,7 @@ class Localise(MissionBehaviour):
         bb.SPEED_CM_S,
         bb.TURN_RATE_DEG_S,
         bb.LOST_S,
+        bb.RANGE_USED,
     )
 
     def __init__(self, mission: Mission, name: str = "Localise") -> None:
@@ -124,6 +125,7 @@ class Localise(MissionBehaviour):
         size = self.mission.cell_size_cm
         self.put(bb.OFFSET_CM, ((est.row - r) * size, (est.col - c) * size))
         self._ahead(f, reading)
+        self.put(bb.RANGE_USED, f.readings)
         self._speeds(now, ticks, est.theta_deg)
         self.lost_since = (self.lost_since or now) if est.fit < LOST_FIT else None
         self.put(bb.LOST_S, 0.0 if self.lost_since is None else now - self.lost_since)
@@ -166,7 +168,7 @@ class Relocalise(MissionBehaviour):
     """SUCCESS at once when the robot knows where it is; else stop, spread the belief if the map no longer
     fits, and sweep full turns until the belief is tight again (FAILURE with a reason after MAX_SWEEPS)."""
 
-    READS = (bb.POSE_SD_CM, bb.LOST_S, bb.CELL, bb.POSE, bb.EVENTS, *TURN_READS)
+    READS = (bb.POSE_SD_CM, bb.LOST_S, bb.CELL, bb.POSE, bb.EVENTS, bb.RANGE_USED, *TURN_READS)
     WRITES = (bb.SPREAD_CELLS, bb.FAULT, bb.EVENTS, *TURN_WRITES)
 
     def __init__(self, mission: Mission, name: str = "Relocalise") -> None:
@@ -175,8 +177,8 @@ class Relocalise(MissionBehaviour):
         self.turned = 0.0
         self.last_theta: float | None = None
         self.turner: Turner | None = None
-
-    def needed(self) -> str | None:
+        self.used_at_start = 0
+        self.blind_until = -1  # no relocalising while the sweeps see nothing, until a reading is used
         """Why the robot must find itself again, or None."""
         sd, limit = self.get(bb.POSE_SD_CM), self.mission.behaviour.relocalise_sd_cm
         if self.get(bb.LOST_S) >= LOST_S:
@@ -192,6 +194,8 @@ class Relocalise(MissionBehaviour):
     def update(self) -> Status:
         if self.turner is None:
             why = self.needed()
+            if why is not None and self.get(bb.RANGE_USED) <= self.blind_until:
+                why = None  # the last sweep read nothing within reach: sweeping again cannot help
             if why is None:
                 self.feedback_message = f"position known to ± {self.get(bb.POSE_SD_CM):.0f} cm"
                 return Status.SUCCESS
@@ -204,6 +208,7 @@ class Relocalise(MissionBehaviour):
                 self.put(bb.SPREAD_CELLS, SPREAD_RADIUS_CELLS)
             self.put(bb.EVENTS, [*self.get(bb.EVENTS), (self.get(bb.NOW_S), "relocalise", why)])
             self.sweeps += 1
+            self.used_at_start = self.get(bb.RANGE_USED)
             self.turned = 0.0
             self.last_theta = None
             self.turner = self.turner_to(0.0)
@@ -217,6 +222,9 @@ class Relocalise(MissionBehaviour):
         if self.turned >= 360.0:
             self.turner = None
             self.command("stop")
+            if self.get(bb.RANGE_USED) == self.used_at_start:  # nothing within the sensor's reach
+                self.blind_until = self.used_at_start
+                self.put(bb.EVENTS, [*self.get(bb.EVENTS), (self.get(bb.NOW_S), "blind", str(self.get(bb.CELL)))])
             self.feedback_message = f"swept a full turn at {self.get(bb.CELL)}: ± {self.get(bb.POSE_SD_CM):.0f} cm"
             return Status.RUNNING
         self.turner.target_deg = (theta + 90.0) % 360.0  # always a quarter turn ahead: round it goes

@@ -28,7 +28,7 @@ def test_text_tree(fmt):
 def test_blackboard_access_listed():
     """--blackboard lists the keys each behaviour reads and writes."""
     text = btnav("tree", "missions/paper.yaml", "--blackboard").stdout.decode()
-    assert "Drive one cell: reads" in text and "/cmd/motion" in text
+    assert "Drive: reads" in text and "/cmd/motion" in text
 
 
 def test_dot_parses_with_pydot():
