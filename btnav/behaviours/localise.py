@@ -179,6 +179,8 @@ class Relocalise(MissionBehaviour):
         self.turner: Turner | None = None
         self.used_at_start = 0
         self.blind_until = -1  # no relocalising while the sweeps see nothing, until a reading is used
+
+    def needed(self) -> str | None:
         """Why the robot must find itself again, or None."""
         sd, limit = self.get(bb.POSE_SD_CM), self.mission.behaviour.relocalise_sd_cm
         if self.get(bb.LOST_S) >= LOST_S:
