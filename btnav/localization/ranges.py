@@ -2,7 +2,8 @@
 
 For each free cell the table holds, on a lattice of ``(sub + 1) x (sub + 1)`` points spanning the cell and
 at ``bins`` headings, the nearest wall (or map edge) over the rays of the sensor's cone that meet their
-wall squarely enough to echo (``grazing_deg``), capped at ``reach_cm``, and how much that value jumps to the neighbouring points and headings (a cone edge grazing a
+wall squarely enough to echo (``grazing_deg``), the nearest wall echoing or not, both capped at
+``reach_cm``, and how much the first jumps to the neighbouring points and headings (a cone edge grazing a
 wall, a corner: places where a small pose error changes the reading a lot, so a reading there says little).
 A lookup blends the four lattice points around the pose (bilinear; nearest heading bin), so one update of
 hundreds of particles is a few gathers.
@@ -129,8 +130,8 @@ class RangeTable:
         return values[0], values[1], self._jump.ravel()[base], valid
 
     def lattice(self, row0: int, col0: int, cells: int, bins: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Expected range, nearest wall and jump (as :meth:`expected`) at the lattice points of a square block of ``cells`` x ``cells`` cells
-        from (row0, col0) (points ``i / sub`` of each cell, ``i < sub``: ``cells * sub`` per side), at each
+        """Expected range, nearest wall and jump (as :meth:`expected`) at the lattice points of a square
+        block of ``cells`` x ``cells`` cells from (row0, col0) (points ``i / sub`` of each cell, ``i < sub``: ``cells * sub`` per side), at each
         heading bin of ``bins``: three arrays of shape ``(len(bins), cells * sub, cells * sub)``. Cells off
         the map read 0, like walls."""
         s = self.sub

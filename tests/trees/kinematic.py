@@ -1,7 +1,8 @@
 """A tiny kinematic robot for whole-tree tests: it plays the runner's part, one tick at a time.
 
 It turns 9° per tick at turn_pwm, drives 12 cm per tick at forward_pwm, and its ultrasonic sees the
-nearest wall or scripted obstacle straight ahead (400 cm, its longest distance, when there is none). Nothing here is clever; it only closes the loop.
+nearest wall or scripted obstacle straight ahead (400 cm, its longest distance, when there is none).
+Nothing here is clever; it only closes the loop.
 """
 
 from __future__ import annotations
