@@ -131,9 +131,9 @@ class RangeTable:
 
     def lattice(self, row0: int, col0: int, cells: int, bins: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Expected range, nearest wall and jump (as :meth:`expected`) at the lattice points of a square
-        block of ``cells`` x ``cells`` cells from (row0, col0) (points ``i / sub`` of each cell, ``i < sub``: ``cells * sub`` per side), at each
-        heading bin of ``bins``: three arrays of shape ``(len(bins), cells * sub, cells * sub)``. Cells off
-        the map read 0, like walls."""
+        block of ``cells`` x ``cells`` cells from (row0, col0) (points ``i / sub`` of each cell, ``i < sub``:
+        ``cells * sub`` per side), at each heading bin of ``bins``: three arrays of shape
+        ``(len(bins), cells * sub, cells * sub)``. Cells off the map read 0, like walls."""
         s = self.sub
         rr = np.arange(row0, row0 + cells)
         cc = np.arange(col0, col0 + cells)
