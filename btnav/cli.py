@@ -32,6 +32,7 @@ HZ_RANGE = (1.0, 1000.0)
 SPEED_RANGE = (0.01, 10000.0)
 MAX_SECONDS = 1e7
 SEED_MAX = 2**32 - 1
+RUN_HZ = 20.0  # btnav run's tick rate unless --hz says otherwise
 
 
 class _Parser(argparse.ArgumentParser):
@@ -129,8 +130,11 @@ def _error_json(exc: BtnavError) -> dict[str, Any]:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
+    from btnav.api import plan
+
     try:
         mission = load_mission(args.mission)
+        estimate = _estimate(mission, plan(mission))  # a tour over the planner's limits is an error too
     except BtnavError as exc:
         if not args.json:
             raise
@@ -145,6 +149,7 @@ def cmd_check(args: argparse.Namespace) -> int:
         "free_cells": mission.grid.free_cells,
         "keypoints": len(mission.keypoints),
         "ticks_per_cell": round(mission.ticks_per_cell, 3),
+        "estimate": estimate,
     }
     if args.json:
         _emit_json(summary)
@@ -152,9 +157,48 @@ def cmd_check(args: argparse.Namespace) -> int:
         print(
             f"{args.mission}: ok: {mission.name}: {mission.grid.rows} x {mission.grid.cols} grid, "
             f"{mission.grid.free_cells} free cells, {len(mission.keypoints)} key points, "
-            f"{mission.ticks_per_cell:.1f} ticks per cell"
+            f"{mission.ticks_per_cell:.1f} ticks per cell; {_estimate_line(estimate)}"
         )
+    _warn_if_late(mission, estimate)
     return EXIT_OK
+
+
+def _estimate(mission: Mission, route: Any) -> dict[str, Any]:
+    """The planned tour's estimated driving time (see btnav.planning.estimate) as JSON-ready numbers."""
+    from btnav.behaviours.turning import Turner
+    from btnav.planning.estimate import estimate
+
+    forward = mission.robot.speed_cm_s * mission.behaviour.forward_pwm
+    turn = mission.robot.turn_rate_deg_s * mission.behaviour.turn_pwm
+    paths = (leg.path for leg in route.legs)
+    # A step starts on one tick and is judged done on the next: two ticks a cell and a turn.
+    found = estimate(paths, mission.start_facing, mission.cell_size_cm, forward, turn, 2 / RUN_HZ, Turner.SETTLE_S)
+    return {
+        "seconds": round(found.seconds, 1),
+        "cells": found.cells,
+        "quarter_turns": found.quarter_turns,
+        "forward_cm_s": round(forward, 3),
+        "turn_deg_s": round(turn, 3),
+        "mission_timeout_s": mission.behaviour.mission_timeout_s,
+    }
+
+
+def _estimate_line(estimate: dict[str, Any]) -> str:
+    return (
+        f"estimated mission time {estimate['seconds']:.0f} s: {estimate['cells']} cells at "
+        f"{estimate['forward_cm_s']:g} cm/s, {estimate['quarter_turns']} quarter turns at "
+        f"{estimate['turn_deg_s']:g} deg/s (timeout {estimate['mission_timeout_s']:g} s)"
+    )
+
+
+def _warn_if_late(mission: Mission, estimate: dict[str, Any]) -> None:
+    """One line on stderr when the tour alone would take longer than behaviour.mission_timeout_s."""
+    if estimate["seconds"] > mission.behaviour.mission_timeout_s:
+        sys.stderr.write(
+            f"{mission.path}: warning: the estimated mission time {estimate['seconds']:.0f} s is over "
+            f"behaviour.mission_timeout_s ({mission.behaviour.mission_timeout_s:g} s), so the run would fail "
+            "out of time; raise the timeout, drive faster or split the mission\n"
+        )
 
 
 def cmd_schema(args: argparse.Namespace) -> int:
@@ -167,6 +211,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
     mission = load_mission(args.mission)
     route = plan(mission, method=args.method, seed=args.seed)
+    estimate = _estimate(mission, route)
     if args.json:
         _emit_json(
             {
@@ -179,8 +224,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
                 "method": route.method,
                 "optimal": route.optimal,
                 "baseline_length": route.baseline_length,
+                "estimate": estimate,
             }
         )
+        _warn_if_late(mission, estimate)
         return EXIT_OK
     metres = route.length * mission.cell_size_cm / 100
     print(f"{mission.name}: {' -> '.join(route.order)}")
@@ -195,6 +242,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
         f"nearest neighbour (the paper's 'without SA'): {route.baseline_length} cells; "
         f"{saved} cells saved ({pct:.1f} %)"
     )
+    print(_estimate_line(estimate))
+    _warn_if_late(mission, estimate)
     return EXIT_OK
 
 
@@ -242,12 +291,12 @@ def cmd_tree(args: argparse.Namespace) -> int:
     bb.reset(mission)
     root = create_mission_tree(mission)
     fmt = _format_for(args, "ascii", FORMATS)
-    _write_output(render(root, fmt, blackboard=args.blackboard), args.output)
+    _write_output(render(root, fmt, blackboard=args.blackboard, collapse=args.collapse), args.output)
     return EXIT_OK
 
 
 def cmd_map(args: argparse.Namespace) -> int:
-    from btnav.tools.mapview import picture, text_map
+    from btnav.tools.mapview import Drive, drive_of, picture, text_map
 
     mission = load_mission(args.mission)
     route: list[tuple[int, int]] = []
@@ -255,7 +304,7 @@ def cmd_map(args: argparse.Namespace) -> int:
         from btnav.api import plan
 
         route = [c for leg in plan(mission).legs for c in leg.path]
-    driven: list[tuple[int, int]] = []
+    drive = Drive()
     if args.trace:
         from btnav.formats.trace import TraceReader
         from btnav.tools.replay import trace_mission
@@ -264,17 +313,20 @@ def cmd_map(args: argparse.Namespace) -> int:
         if trace_mission(reader, args.mission).digest != mission.digest:  # pragma: no cover - trace_mission checks
             raise UsageError(f"--trace {args.trace} was recorded on another mission")
         grid = mission.grid
+        ticks, report = [], None
         for line, record in reader.records():
             if record["type"] == "tick":
-                cell = (record["cell"][0], record["cell"][1])
-                if not grid.in_bounds(cell):
-                    raise UsageError(f"{args.trace}:{line}: tick record: cell {list(cell)} is off the map")
-                driven.append(cell)
+                if not grid.in_bounds((record["cell"][0], record["cell"][1])):
+                    raise UsageError(f"{args.trace}:{line}: tick record: cell {record['cell']} is off the map")
+                ticks.append(record)
+            elif record["type"] == "end":
+                report = record["report"]
+        drive = drive_of(ticks, report)
     fmt = _format_for(args, "text", ("text", "png", "svg"))
     if fmt == "text":
-        _write_output(text_map(mission, route, driven), args.output)
+        _write_output(text_map(mission, route, drive.cells), args.output)
     else:
-        _write_output(picture(mission, fmt, route, driven), args.output)
+        _write_output(picture(mission, fmt, route, drive), args.output)
     return EXIT_OK
 
 
@@ -292,21 +344,38 @@ def cmd_run(args: argparse.Namespace) -> int:
         raise UsageError("--show-tree prints the active branch on standard output; it does not go with --json")
     mission = load_mission(args.mission)
     progress = Progress.for_terminal(sys.stderr, tree_out=sys.stdout if args.show_tree else None)
-    result = run_mission(
-        mission,
-        driver=args.driver,
-        scenario=args.scenario,
-        seed=args.seed,
-        hz=args.hz,
-        max_time_s=args.max_time,
-        trace=args.trace,
-        state=args.state,
-        resume=args.resume,
-        restart=args.restart,
-        force=args.force,
-        speed=1.0 if args.realtime else args.speed,
-        on_tick=progress.update if progress else None,
-    )
+    speed = 1.0 if args.realtime else args.speed
+    view = None
+    if args.serve:
+        from btnav.tools.view.live import LiveView
+
+        view = LiveView(mission, args.serve)
+        if args.driver == "sim" and speed is None:
+            speed = 1.0  # a simulated run served is watched: real time unless --speed says otherwise
+    callbacks = [f for f in (progress.update if progress else None, view.on_tick if view else None) if f]
+    if view is not None:
+        view.start()
+    result = None
+    try:
+        result = run_mission(
+            mission,
+            driver=args.driver,
+            scenario=args.scenario,
+            seed=args.seed,
+            hz=args.hz,
+            max_time_s=args.max_time,
+            trace=args.trace,
+            state=args.state,
+            resume=args.resume,
+            restart=args.restart,
+            force=args.force,
+            speed=speed,
+            on_tick=_each(callbacks),
+            should_stop=view.should_stop if view else None,
+        )
+    finally:
+        if view is not None:
+            view.finish(result)
     if progress:
         progress.finish()
     if result.status == "interrupted":
@@ -319,6 +388,46 @@ def cmd_run(args: argparse.Namespace) -> int:
     except BrokenPipeError:
         pass  # the report could not be printed; the exit code still says how the mission went
     return result.exit_code
+
+
+def _each(callbacks: Sequence[Callable[[Any], None]]) -> Callable[[Any], None] | None:
+    """One on_tick that calls each of ``callbacks`` in turn (None when there are none)."""
+    if not callbacks:
+        return None
+    if len(callbacks) == 1:
+        return callbacks[0]
+
+    def call(view: Any) -> None:
+        for f in callbacks:
+            f(view)
+
+    return call
+
+
+def cmd_view(args: argparse.Namespace) -> int:
+    import threading
+
+    from btnav.tools.view.recording import Recording
+    from btnav.tools.view.server import ViewServer, parse_address
+
+    sys.stderr.write(f"btnav view: replaying {args.trace} ...\n")
+    recording = Recording(args.trace, args.mission)
+    host, port = parse_address(args.serve or DEFAULT_VIEW_ADDRESS)
+    try:
+        server = ViewServer(recording, host, port)
+    except UsageError:
+        if args.serve:
+            raise
+        server = ViewServer(recording, host, 0)  # the default port is taken: any free one
+    server.start().announce()
+    sys.stderr.write(f"btnav view: {recording.ticks} ticks of {recording.mission.name}; Ctrl-C to stop\n")
+    try:
+        threading.Event().wait()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        server.close()
+    return EXIT_OK
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
@@ -491,6 +600,111 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+# --- ROS maps (issue 15) ---------------------------------------------------------------------------------
+
+
+def cmd_import_map(args: argparse.Namespace) -> int:
+    from btnav.formats.atomic import replacing
+    from btnav.formats.mission import MAX_GRID_CELLS
+    from btnav.formats.rosmap import load_ros_grid
+
+    grid, _ = load_ros_grid(args.ros_map, args.cell_size_cm, args.occupied_fraction, MAX_GRID_CELLS)
+    try:
+        with replacing(args.output, durable=False, shared=True) as tmp:
+            tmp.write_text("\n".join(grid.to_rows()) + "\n")
+    except OSError as exc:
+        raise UsageError(f"{args.output}: cannot write: {exc.strerror or exc}") from None
+    blocked = grid.blocked.size - grid.free_cells
+    print(
+        f"{args.output}: {grid.rows} x {grid.cols} grid (rows x cols) of {args.cell_size_cm:g} cm cells, "
+        f"{grid.free_cells} free, {blocked} blocked"
+    )
+    return EXIT_OK
+
+
+def cmd_export_map(args: argparse.Namespace) -> int:
+    from btnav.formats.rosmap import write_ros_map
+
+    mission = load_mission(args.mission)
+    image = write_ros_map(mission.grid, mission.cell_size_cm, args.output)
+    print(
+        f"{args.output} + {image}: {mission.grid.rows} x {mission.grid.cols} cells as pixels of "
+        f"{mission.cell_size_cm / 100:g} m (trinary: 0 blocked, 254 free)"
+    )
+    return EXIT_OK
+
+
+def _fraction(text: str) -> float:
+    value = _number(text)
+    if not 0 <= value < 1:
+        raise argparse.ArgumentTypeError(f"{text} must be at least 0 and below 1")
+    return value
+
+
+def _add_import_map(sub: Any) -> None:
+    p = sub.add_parser(
+        "import-map",
+        help="convert a ROS map (map_server YAML + PGM/PNG) into a btnav grid file",
+        description="Read a ROS map_server map (its YAML and PGM or PNG image) and downsample it to "
+        "btnav cells: row 0 is the image's top row, cells tile the image from its top-left pixel, a "
+        "cell is blocked when more than --occupied-fraction of it is occupied or unknown (past the "
+        "image's edge counts as unknown). Writes the grid text for a mission's map: {file: GRID.txt}.",
+    )
+    p.add_argument("ros_map", metavar="ROS_MAP.yaml", help="the map_server YAML file")
+    p.add_argument(
+        "--cell-size-cm", type=_between(0.1, 10_000.0), default=60.96, help="side of one cell (default 60.96)"
+    )
+    p.add_argument(
+        "--occupied-fraction",
+        type=_fraction,
+        default=0.0,
+        metavar="F",
+        help="block a cell when more than this share of it is occupied or unknown (default 0: any)",
+    )
+    p.add_argument("-o", "--output", metavar="GRID.txt", required=True, help="the grid file to write")
+    p.set_defaults(func=cmd_import_map)
+
+
+def _add_export_map(sub: Any) -> None:
+    p = sub.add_parser(
+        "export-map",
+        help="write a mission's grid as a ROS map (YAML + PGM)",
+        description="Write MISSION's grid as a ROS map_server map that rviz and Nav2's map_server "
+        "load: MAP.yaml and MAP.pgm beside it, one pixel per cell, 0 for blocked and 254 for free.",
+    )
+    _mission_arg(p)
+    p.add_argument("-o", "--output", metavar="MAP.yaml", required=True, help="the map YAML to write")
+    p.set_defaults(func=cmd_export_map)
+
+
+# --- MCAP (issue 17) -----------------------------------------------------------------------------------
+
+
+def cmd_export_trace(args: argparse.Namespace) -> int:
+    from btnav.tools.export_trace import export_trace
+
+    counts = export_trace(args.trace, args.output, args.mission)
+    shown = ", ".join(f"{topic} {n}" for topic, n in counts.items())
+    print(f"{args.output}: {counts['/btnav/tick']} ticks; messages: {shown}")
+    return EXIT_OK
+
+
+def _add_export_trace(sub: Any) -> None:
+    p = sub.add_parser(
+        "export-trace",
+        help="write a trace as an MCAP file for Foxglove (map, poses, ticks, tree, events)",
+        description="Write TRACE as one MCAP file (JSON messages with JSON Schema): /map "
+        "(foxglove.Grid), /robot/pose and /robot/true_pose (foxglove.PoseInFrame, one per tick), "
+        "/btnav/tick, /btnav/tree (the tree with statuses whenever the running branch changes, rebuilt "
+        "by replaying the trace) and /btnav/events (foxglove.Log). Needs the mcap extra: "
+        "pip install 'btnav[mcap]'.",
+    )
+    p.add_argument("trace", metavar="TRACE", type=_input_path, help="a trace written by btnav run --trace")
+    p.add_argument("-o", "--output", metavar="RUN.mcap", required=True, help="the MCAP file to write")
+    p.add_argument("--mission", metavar="FILE", help="the mission file, when it moved since the trace was recorded")
+    p.set_defaults(func=cmd_export_trace)
+
+
 # --- the parser ----------------------------------------------------------------------------------------
 
 
@@ -537,6 +751,12 @@ def _add_tree(sub: Any) -> None:
     p.add_argument("--format", choices=FORMATS, help="output format (default: from -o FILE, else ascii)")
     p.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of standard output")
     p.add_argument("--blackboard", action="store_true", help="show the blackboard keys each behaviour reads and writes")
+    p.add_argument(
+        "--collapse",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="fold every visit but the first into one box (default: when there are more than 6 visits)",
+    )
     p.set_defaults(func=cmd_tree)
 
 
@@ -553,7 +773,7 @@ def _add_run(sub: Any) -> None:
     p.add_argument("--driver", default="sim", help="driver set: sim (default), pi, or an installed plugin")
     p.add_argument("--scenario", metavar="FILE", help="simulated world: obstacles, noise, faults (sim only)")
     p.add_argument("--seed", type=_seed, help="simulator seed: same seed, same trace (default 0; sim only)")
-    p.add_argument("--hz", type=_between(*HZ_RANGE), default=20.0, help="tick rate (default 20)")
+    p.add_argument("--hz", type=_between(*HZ_RANGE), default=RUN_HZ, help=f"tick rate (default {RUN_HZ:g})")
     p.add_argument("--realtime", action="store_true", help="pace the simulator to the wall clock")
     p.add_argument("--speed", type=_between(*SPEED_RANGE), metavar="X", help="pace the simulator at X times real time")
     p.add_argument("--max-time", type=_positive, metavar="S", help="stop after S seconds of mission time")
@@ -574,6 +794,13 @@ def _add_run(sub: Any) -> None:
     )
     again.add_argument("--restart", action="store_true", help="start again over the checkpoint of an interrupted run")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.add_argument(
+        "--serve",
+        metavar="[HOST:]PORT",
+        help="serve a live view of the run (map, tree, sensors, a Stop button) at http://HOST:PORT/; HOST "
+        "defaults to 127.0.0.1, any other address needs the token printed at start; PORT 0 picks a free one; "
+        "on the simulator the run goes at real time unless --speed says otherwise",
+    )
     p.set_defaults(func=cmd_run)
 
 
@@ -698,6 +925,29 @@ def _add_schema(sub: Any) -> None:
     p.set_defaults(func=cmd_schema)
 
 
+#: Where ``btnav view`` serves by default (any free port when it is taken).
+DEFAULT_VIEW_ADDRESS = "127.0.0.1:8765"
+
+
+def _add_view(sub: Any) -> None:
+    p = sub.add_parser(
+        "view",
+        help="browse a recorded trace in the web view: scrub to any tick",
+        description="Serve the live view's page over a trace written by btnav run --trace: the map, the tree "
+        "with its statuses, the sensors and the events at any tick, with a timeline to scrub and play. "
+        "Ctrl-C stops it.",
+    )
+    p.add_argument("trace", metavar="TRACE", type=_input_path, help="a trace written by btnav run --trace")
+    p.add_argument("--mission", metavar="FILE", help="the mission file, when it moved since the trace was recorded")
+    p.add_argument(
+        "--serve",
+        metavar="[HOST:]PORT",
+        help=f"address to serve on (default {DEFAULT_VIEW_ADDRESS}, or any free port if taken); "
+        "another host than 127.0.0.1 needs the token printed at start",
+    )
+    p.set_defaults(func=cmd_view)
+
+
 #: Every subcommand, in the order ``btnav --help`` lists them.
 COMMANDS: tuple[Callable[[Any], None], ...] = (
     _add_check,
@@ -706,9 +956,13 @@ COMMANDS: tuple[Callable[[Any], None], ...] = (
     _add_run,
     _add_map,
     _add_replay,
+    _add_view,
     _add_sensors,
     _add_doctor,
     _add_calibrate,
+    _add_import_map,
+    _add_export_map,
+    _add_export_trace,
     _add_schema,
 )
 

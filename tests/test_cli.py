@@ -32,6 +32,14 @@ def test_check_json():
         "free_cells": 66,
         "keypoints": 4,
         "ticks_per_cell": pytest.approx(59.765, abs=1e-3),
+        "estimate": {
+            "seconds": 48.8,
+            "cells": 32,
+            "quarter_turns": 7,
+            "forward_cm_s": 60.0,
+            "turn_deg_s": 54.0,
+            "mission_timeout_s": 1800.0,
+        },
     }
 
 
@@ -142,17 +150,7 @@ MOCK_PINS = {"GPIOZERO_PIN_FACTORY": "mock", "GPIOZERO_MOCK_PIN_CLASS": "mockpwm
 
 
 def btnav_on_mock_pins(*args: str, stdin: str) -> subprocess.CompletedProcess[str]:
-    import os
-
-    return subprocess.run(
-        [sys.executable, "-m", "btnav", *args],
-        input=stdin,
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        env={**os.environ, **MOCK_PINS},
-        timeout=120,
-    )
+    return btnav(*args, stdin=stdin, env=MOCK_PINS)
 
 
 @pytest.mark.parametrize(

@@ -13,24 +13,12 @@ from btnav.behaviours.geometry import (
     distance_to_go_cm,
     steer_deg,
 )
-from btnav.behaviours.turning import Turner, TurnState, adapt_gain
+from btnav.behaviours.turning import Turner, adapt_gain
 from btnav.formats.mission import Mission
 from btnav.planning.astar import astar
 from btnav.planning.grid import Cell, step
 
-__all__ = ["AlignHeading", "AtKeyPoint", "Drive", "MarkVisited", "PlanPath", "turn_fault"]
-
-
-def turn_fault(state: TurnState, cell: Cell, unreadable_s: float, pwm: float) -> str | None:
-    """The fault that ends the mission after a turn step in ``state``, or None when the turn may go on."""
-    if state == TurnState.LOST:
-        return f"compass unreadable for {unreadable_s:.1f} s at {cell}"
-    if state == TurnState.STALLED:
-        return (
-            f"turn stalled at {cell}: the heading did not move at PWM {pwm:.2f} "
-            "(motors below their dead band, or the compass stuck)"
-        )
-    return None
+__all__ = ["AlignHeading", "AtKeyPoint", "Drive", "MarkVisited", "PlanPath"]
 
 
 class PlanPath(MissionBehaviour):
@@ -106,24 +94,12 @@ class AlignHeading(MissionBehaviour):
         error = turned.error_deg
         if error is not None and abs(error) <= self.mission.robot.ultrasonic_cone_deg / 2:
             self._look_ahead(direction, now)  # nearly facing the run: what the sensor sees is in the way
-        if turned.state == TurnState.ALIGNED:
-            self.put(bb.FACING, direction)
-            self.feedback_message = f"facing {direction} ({target:.0f}°, error {error:+.1f}°)"
-            return Status.SUCCESS
-        if turned.state == TurnState.TURNING:
-            self.feedback_message = (
-                f"turning {turned.motion.action} to face {direction} ({target:.0f}°): error {error:+.1f}°"
-            )
-            return Status.RUNNING
-        if turned.state == TurnState.SETTLING:
-            self.feedback_message = f"stopped facing {direction}: checking the heading again"
-            return Status.RUNNING
-        fault = turn_fault(turned.state, self.get(bb.CELL), turned.unreadable_s, self.turner.pwm)
-        if fault is not None:
-            return self.fail_with_fault(fault)
-        limit = self.mission.behaviour.compass_timeout_s
-        self.feedback_message = f"compass unreadable: waiting {turned.unreadable_s:.1f} / {limit:g} s"
-        return Status.RUNNING
+        status = self.follow_turn(turned, f"face {direction} ({target:.0f}°)", self.turner.pwm)
+        if status is not None:
+            return status
+        self.put(bb.FACING, direction)
+        self.feedback_message = f"facing {direction} ({target:.0f}°, error {error:+.1f}°)"
+        return Status.SUCCESS
 
     def _look_ahead(self, direction: str, now: float) -> None:
         to_go = distance_to_go_cm(self.mission, self.get(bb.OFFSET_CM), direction)
