@@ -23,7 +23,7 @@ from typing import IO, Any
 
 from btnav.errors import TraceError, TraceWriteError, UsageError
 from btnav.formats.files import describe_kind, open_regular
-from btnav.motion import ACTIONS
+from btnav.motion import parse_motion
 
 __all__ = [
     "FORMAT",
@@ -360,20 +360,13 @@ def _check_tick(record: dict[str, Any], error: Any) -> dict[str, Any]:
     if "pose_sd_cm" in record:
         f.number("pose_sd_cm", minimum=0, null=True)
     f.numbers("true_pose", 3, null=True)
-    cmd = f.text("cmd")
-    action, _, pwm = cmd.partition(" ")
-    if action not in ACTIONS or (action != "stop" and not _is_pwm(pwm)):
-        raise f.fail("cmd", "a motor command such as 'forward 0.6' or 'stop'")
+    try:
+        parse_motion(f.text("cmd"))
+    except ValueError:
+        raise f.fail("cmd", "a motor command such as 'forward 0.6', 'forward 0.6 curve +0.10' or 'stop'") from None
     f.text("tip", null=True)
     f.text("msg")
     return record
-
-
-def _is_pwm(text: str) -> bool:
-    try:
-        return 0.0 <= float(text) <= 1.0
-    except ValueError:
-        return False
 
 
 def _check_event(record: dict[str, Any], error: Any) -> dict[str, Any]:

@@ -21,6 +21,14 @@ class PoseEstimate:
     bias_sd_deg: float
     scale: float  #: body travel per wheel travel (1 - slip)
     fit: float  #: how well recent range readings fit the map here, 0 (not at all) to 1 (as well as ever)
+    cov_cm2: tuple[float, float, float] = (0.0, 0.0, 0.0)  #: (var row, var col, cov row-col) of the position
+
+    def sd_across_cm(self, direction: tuple[int, int]) -> float:
+        """Spread of the position across a map direction (d_row, d_col): sideways to a run that way."""
+        vr, vc, rc = self.cov_cm2
+        across_r, across_c = -direction[1], direction[0]
+        var = vr * across_r * across_r + vc * across_c * across_c + 2.0 * rc * across_r * across_c
+        return float(var) ** 0.5 if var > 0 else 0.0
 
     @property
     def cell(self) -> Cell:
@@ -45,9 +53,11 @@ class Localizer(Protocol):
         ticks: tuple[int, int] | None,
         heading_deg: float | None,
         range_cm: float | None,
-        moving: bool = ...,
+        pwm: float = ...,
+        forward: bool = ...,
     ) -> None:
-        """One tick's readings (None: unreadable); ``moving``: the motors were driven since the last tick."""
+        """One tick's readings (None: unreadable); ``pwm`` the motors ran at since the last tick, and whether
+        they drove ``forward``."""
 
     def estimate(self) -> PoseEstimate:
         """The current belief."""

@@ -190,8 +190,11 @@ class HistogramFilter:
         ticks: tuple[int, int] | None,
         heading_deg: float | None,
         range_cm: float | None,
+        pwm: float = 0.0,
+        forward: bool = False,
     ) -> None:
-        """Fold in one tick's readings (None: unreadable this tick)."""
+        """Fold in one tick's readings (None: unreadable this tick); the PWM and whether the robot drove
+        forward are not used (no motor offset, one scale for every drive: the blur covers them)."""
         m, c, f = self.params.motion, self.params.compass, self.params.filter
         dl, dr = self.odometry.step(now_s, ticks)
         ds = 0.5 * (dl + dr)

@@ -41,14 +41,20 @@ class WheelOdometry:
         return dl, dr
 
     def since(self, lag_s: float) -> tuple[float, float]:
-        """(cm driven, degrees turned clockwise) over the last ``lag_s`` seconds, by the encoders."""
+        """(cm driven, degrees turned clockwise) over the last ``lag_s`` seconds, by the encoders (linear
+        between the ticks; the oldest memory when ``lag_s`` reaches past it)."""
         if lag_s <= 0.0 or not self._memory:
             return 0.0, 0.0
         now, driven, turned = self._memory[-1]
         target = now - lag_s
-        before = self._memory[0]
+        later = self._memory[-1]
         for entry in reversed(self._memory):
-            if entry[0] <= target + 1e-9:
-                before = entry
-                break
-        return driven - before[1], turned - before[2]
+            if entry[0] <= target:
+                span = later[0] - entry[0]
+                u = (target - entry[0]) / span if span > 0.0 else 0.0
+                return (
+                    driven - (entry[1] + u * (later[1] - entry[1])),
+                    turned - (entry[2] + u * (later[2] - entry[2])),
+                )
+            later = entry
+        return driven - later[1], turned - later[2]

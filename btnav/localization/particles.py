@@ -1,32 +1,36 @@
 """Monte Carlo localization (Dellaert, Fox, Burgard and Thrun 1999; Nav2's AMCL): the belief as particles.
 
-Each particle is a pose (x, y in cm; theta, the true map heading) plus the two things the robot cannot
-know in advance: the compass bias (which the floor's steel changes along the route) and the odometry
-scale (body travel per wheel travel, 1 - slip). Every tick:
+Each particle is a pose (x, y in cm; theta, the true map heading) plus what the robot cannot know in
+advance: the compass's offset (the floor's steel bends the field from place to place), the offset the
+motors' current adds per unit of PWM, and the odometry scale of the current drive (body travel per wheel
+travel: slip, and a tyre that grips differently each time the robot sets off). Every tick:
 
-1. **Heading.** A fresh compass reading sets each particle's heading: the reading through the four
-   measured bearings, less the particle's own bias, plus noise (the compass is the heading sensor; the
-   bias is what the filter learns). Between readings, and for a reading that disagrees with the wheels by
-   more than ``gate_deg`` (a glitch), the wheels turn it. Encoder counts are 1-4 degrees of turn each, so
-   a heading driven by them alone jitters; the compass does not.
-2. **Motion.** The wheels' travel since the last tick moves each particle along the mean of its old and
-   new heading: the distance times its scale, with noise; sideways creep while turning in place; the bias
-   and the scale take small random walks.
+1. **Motion.** The wheels' travel since the last tick moves each particle along the mean of its old and
+   new heading by the distance times its scale. The wheels' turn is exact in the long run but jumps by
+   a whole count (3.8 degrees on the paper's robot) from tick to tick, and an edge may be missed or
+   counted twice: that uncertainty is held as a variance until the next compass reading. The compass
+   offset takes an Ornstein-Uhlenbeck walk over the distance driven (the field changes along the floor,
+   about a mean of 0); a new drive from a stop draws a new scale about what earlier drives taught.
+2. **Compass.** A fresh reading is compared with the bearing of each particle's heading (as it was when
+   the sample was taken) plus its offsets. With the wheels' turn as the prior and the reading as the
+   likelihood, both Gaussian in the heading, the posterior is a Kalman step per particle: each heading
+   moves toward the reading by the gain and the weight is the reading's likelihood under the prior
+   (the optimal proposal), so readings pull the belief without starving it of particles.
 3. **Ultrasonic.** A reading against the range the static map predicts (the lazy range table) under the
    beam model, once the robot has moved ``update_min_cm`` or turned ``update_min_deg`` since the last one
    (standing still, every ``still_update_s``): readings of one wall from one pose are not new evidence. A
-   particle inside a wall is all but dropped.
+   particle inside a wall is all but dropped. Readings at the sensor's reach are left out (a lost echo,
+   nothing in range: as evidence they carried the belief off more often than they helped).
 4. **Resampling** (systematic, low variance) when the effective sample size falls below
-   ``resample_ess``, to a count chosen by KLD sampling (Fox 2003).
+   ``resample_ess``, to a count chosen by KLD sampling (Fox 2003): ``n_min`` while the belief is tight.
 
 Recovery is not automatic: with one beam a single odd reading (a person) can make a stray particle look
-best, so injecting particles whenever readings fit badly (AMCL's augmented MCL) lost the track on good
-runs (docs/localization.md). Instead ``fit`` (the short-over-long average of how well readings fit,
-readings nearer than the map left out as they may be people) tells the robot when to stop, ``spread``
-and sweep.
+best. Instead ``fit`` (the short-over-long average of how well readings fit, readings nearer than the map
+left out as they may be people) tells the robot when to stop, ``spread`` and sweep.
 
-The state is one (5, n) array so that means, resampling and copies are one numpy call each; the
-motion noise comes from a pool of normals drawn once, read at a random offset each tick.
+The state is one (6, n) array so that means, resampling and copies are one numpy call each; the noise
+comes from a pool of normals drawn once, read at a random offset each tick. A tick where nothing moved
+and no reading is new costs nothing.
 """
 
 from __future__ import annotations
@@ -42,6 +46,7 @@ from btnav.localization.estimate import PoseEstimate
 from btnav.localization.odometry import WheelOdometry
 from btnav.localization.params import LocalizationParams
 from btnav.localization.ranges import RangeTable
+from btnav.localization.timing import ReadingAge
 from btnav.planning.raycast import cone_offsets
 
 _DEG = math.pi / 180.0
@@ -49,6 +54,12 @@ _DEG = math.pi / 180.0
 _IN_WALL = 1e-6
 _EDGE_CM = 1e-3
 _POOL = 1 << 16
+#: How quickly the smoothed turn rate (for the compass's lag) follows the wheels, per tick.
+_RATE_GAIN = 0.3
+#: Ticks without a fresh compass reading after which the heading's uncertainty goes into the particles.
+_STALE_TICKS = 4
+#: The robot-wide scale's spread shrinks by this much with each drive (what the drives teach), to a floor.
+_SCALE_LEARN, _SCALE_SD_FLOOR = 0.8, 0.01
 X, Y, TH, B, K, M = range(6)
 
 
@@ -68,7 +79,7 @@ def wrap360(a: np.ndarray) -> np.ndarray:
 
 
 class ParticleFilter:
-    """A particle filter over (x, y, theta, compass bias, odometry scale) on a grid map."""
+    """A particle filter over (x, y, theta, compass offset, odometry scale, motor offset) on a grid map."""
 
     def __init__(
         self,
@@ -100,20 +111,20 @@ class ParticleFilter:
             grazing_deg=p.range.grazing_deg,
         )
         self.beam = BeamModel(p.range)
-        # A reading at the longest range is left out: a lost echo, a wall met too flat, nothing there, a
-        # ping swallowed by a coat; as evidence "nothing within 4 m" it carried the filter off more often
-        # than it helped (AMCL's likelihood field drops max-range beams for the same reason).
         self._far_cm = p.range.reach_cm - p.range.max_width_cm
         self.odometry = WheelOdometry(ticks_per_cm, p.motion.track_cm)
+        self.compass_age = ReadingAge()
+        self.range_age = ReadingAge(p.range.median_of)
         self.rng = np.random.default_rng(seed)
         self._pool = self.rng.standard_normal(_POOL)
-        c = p.compass
-        count_deg = math.degrees(1.0 / ticks_per_cm / p.motion.track_cm)  # one count of wheel difference
-        self._count_deg = count_deg
-        self._compass_var = c.sd_deg**2 + count_deg**2 / 6.0
-        sd = math.sqrt(self._compass_var)
-        self._roughen = np.array([0.3, 0.3, 0.1, 0.05, 0.0005, 0.05])  # x, y cm; theta, b deg; k; motor deg
-        self._compass_floor = c.outlier / (1.0 - c.outlier) * sd * math.sqrt(2.0 * math.pi) / 360.0
+        m, c = p.motion, p.compass
+        self._count_deg = math.degrees(1.0 / ticks_per_cm / m.track_cm)  # one count of wheel difference
+        self._quantum_var = (m.quantum_share * self._count_deg) ** 2
+        self._miscount_var = self._count_deg**2 * m.count_error_rate * ticks_per_cm  # per cm of wheel travel
+        self._turn_var = m.turn_frac**2 * 90.0  # per degree turned: a quarter turn is off by turn_frac of it
+        self._compass_var = c.sd_deg**2
+        self._compass_floor = c.outlier / (1.0 - c.outlier) * c.sd_deg * math.sqrt(2.0 * math.pi) / 360.0
+        self._roughen = np.array([0.3, 0.3, 0.1, 0.05, 0.001, 0.05])  # x, y cm; theta, b deg; k; motor deg
         self.s = np.zeros((6, 0))
         self.w = np.zeros(0)
         self.w_slow = self.w_fast = 0.0
@@ -121,9 +132,15 @@ class ParticleFilter:
         self.explained_last = 1.0  #: share of the last used range reading that the map explains
         self.expected_last = (math.inf, 0.0)  #: (mean, sd) of the map's range for the last used reading
         self._last_heading: float | None = None
+        self._heading_var = 0.0  # variance of every particle's heading since the last compass reading
         self._since_range = (math.inf, math.inf)  # cm driven, degrees turned since the last range update
         self._last_range_s = -math.inf
-        self._turn_rate = 0.0  # smoothed encoder turn per tick: one count of jitter is not a turn
+        self._rate = 0.0  # smoothed wheel turn, degrees per second
+        self._last_s: float | None = None
+        self._stale = 0  # ticks of motion since the last fresh compass reading
+        self._forward = False
+        self._scale = m.scale_mean  # what the drives so far say the robot's scale is
+        self._scale_sd = m.scale_sd
         self._cached: PoseEstimate | None = None
 
     @property
@@ -149,11 +166,12 @@ class ParticleFilter:
         s[Y] = (row + 0.5) * self.cell_cm + sd_cm * z[1]
         s[TH] = wrap360(theta_deg + sd_deg * z[2])
         s[B] = p.compass.bias_sd_deg * z[3]
-        s[K] = p.motion.scale_mean + p.motion.scale_sd * z[4]
+        s[K] = self._scale + self._scale_sd * z[4]
         s[M] = p.compass.motor_sd_deg * z[5]
         self._clamp(s)
         self._set(s)
         self.w_slow = self.w_fast = 0.0
+        self._heading_var = 0.0
 
     def spread(self, radius_cells: float | None = None) -> None:
         """Redraw the belief over ``radius_cells`` (default ``recovery_radius_cells``) around the estimate,
@@ -173,11 +191,9 @@ class ParticleFilter:
         dth -= 360.0 * np.floor(dth * (1.0 / 360.0) + 0.5)  # headings relative to the heaviest particle
         m = s @ w
         mth = float(dth @ w)
-        dx = s[X] - m[X]
-        dy = s[Y] - m[Y]
-        sxx = float((dx * dx) @ w)
-        syy = float((dy * dy) @ w)
-        sxy = float((dx * dy) @ w)
+        d = s[:2] - m[:2, None]
+        cov = (d * w) @ d.T
+        sxx, syy, sxy = float(cov[0, 0]), float(cov[1, 1]), float(cov[0, 1])
         worst = 0.5 * (sxx + syy) + math.sqrt(0.25 * (sxx - syy) ** 2 + sxy * sxy)
         db = s[B] - m[B]
         fit = self.w_fast / self.w_slow if self.w_slow > 0 else 1.0
@@ -191,15 +207,13 @@ class ParticleFilter:
             bias_sd_deg=math.sqrt(max(float((db * db) @ w), 0.0)),
             scale=float(m[K]),
             fit=min(fit, 1.0),
+            cov_cm2=(syy, sxx, sxy),
         )
         return self._cached
 
     def explained(self, range_cm: float) -> float:
         """Probability that the static map explains ``range_cm`` read now (a position fix, not an obstacle)."""
-        e, nearest, jump, w = self._expected(0.0)
-        hit, other, _ = self.beam.terms(e, nearest, jump, range_cm)
-        total = float(w @ (hit + other))
-        return float(w @ hit) / total if total > 0 else 0.0
+        return self.ahead(range_cm)[1]
 
     def ahead(self, range_cm: float) -> tuple[float, float]:
         """(the map's mean range ahead now, probability that it explains ``range_cm``): one table lookup."""
@@ -228,34 +242,54 @@ class ParticleFilter:
         heading_deg: float | None,
         range_cm: float | None,
         pwm: float = 0.0,
+        forward: bool = False,
     ) -> None:
-        """Fold in one tick's readings (None: unreadable this tick); ``pwm``: the duty cycle the motors ran
-        at since the last tick (a compass near the motors reads off by an amount the filter learns)."""
-        m = self.params.motion
+        """Fold in one tick's readings (None: unreadable this tick). ``pwm``: the duty cycle the motors ran
+        at since the last tick (a compass near the motors reads off by an amount the filter learns);
+        ``forward``: they drove forward (a drive that starts from a stop or a turn slips its own way)."""
+        if forward and not self._forward:
+            self._new_drive()
+        self._forward = forward
         dl, dr = self.odometry.step(now_s, ticks)
-        ds = 0.5 * (dl + dr)
-        dth = math.degrees((dl - dr) / m.track_cm)
-        self._turn_rate += 0.3 * (dth - self._turn_rate)
-        if dl or dr:
-            self._move(dl, dr)
-        if heading_deg is not None and heading_deg != self._last_heading:
+        dth = math.degrees((dl - dr) / self.params.motion.track_cm)
+        tick_s = now_s - self._last_s if self._last_s is not None else 0.0
+        if tick_s > 0.0:
+            self._rate += _RATE_GAIN * (dth / tick_s - self._rate)
+        self._last_s = now_s
+        moving = bool(dl or dr)
+        new_heading = self.compass_age.observe(heading_deg, tick_s, moving)
+        in_reach = range_cm if range_cm is not None and range_cm < self._far_cm else None  # not clamped
+        new_range = self.range_age.observe(in_reach, tick_s, moving)
+        changed = False
+        if moving:
+            self._move(dl, dr, dth)
+            self._stale += 1
+            changed = True
+        if new_heading and heading_deg is not None:
             self._compass(heading_deg, pwm)
             self._last_heading = heading_deg
-        self._since_range = (self._since_range[0] + abs(ds), self._since_range[1] + abs(dth))
+            self._stale = 0
+            changed = True
+        elif self._stale >= _STALE_TICKS and self._heading_var > 0.0:  # no compass: the headings spread
+            self.s[TH] += math.sqrt(self._heading_var) * self._normals(1, self.s.shape[1])[0]
+            self._heading_var = 0.0
         f = self.params.filter
-        driven, turned = self._since_range
+        driven = self._since_range[0] + 0.5 * abs(dl + dr)
+        turned = self._since_range[1] + abs(dth)
+        self._since_range = (driven, turned)
         if (
-            range_cm is not None
-            and range_cm < self._far_cm
+            new_range
+            and range_cm is not None
             and (
-                driven >= f.update_min_cm
-                or turned >= f.update_min_deg
-                or now_s - self._last_range_s >= f.still_update_s
+                driven >= f.update_min_cm or turned >= f.update_min_deg or now_s - self._last_range_s >= f.still_update_s
             )
         ):
             self._range(range_cm)
             self._last_range_s = now_s
             self._since_range = (0.0, 0.0)
+            changed = True
+        if not changed:
+            return
         w = self.w
         total = float(w.sum())
         if not (total > 0.0 and math.isfinite(total)):
@@ -267,60 +301,74 @@ class ParticleFilter:
             self._resample()
         self._cached = None
 
-    def _move(self, dl: float, dr: float) -> None:
-        """Drive and turn each particle by the wheels' travel (times its scale, with noise) along the mean of
-        its old and new heading; the bias, the scale and the motor offset take their random walks."""
+    def _new_drive(self) -> None:
+        """A drive from a stop or a turn: what the last drives taught about the scale, and a fresh draw for
+        this one's own slip (the paper's robot drove 47-51.5 cm for each 50 cm asked)."""
+        m = self.params.motion
+        s = self.s
+        if not s.shape[1]:
+            return
+        self._scale += (1.0 - _SCALE_LEARN) * (float(s[K] @ self.w) - self._scale)
+        self._scale_sd = max(_SCALE_SD_FLOOR, _SCALE_LEARN * self._scale_sd)
+        s[K] = self._scale + math.hypot(self._scale_sd, m.drive_sd) * self._normals(1, s.shape[1])[0]
+
+    def _move(self, dl: float, dr: float, dth: float) -> None:
+        """Drive and turn each particle by the wheels' travel (times its scale) along the mean of its old
+        and new heading; the compass offset takes its walk; the heading's uncertainty grows."""
         m = self.params.motion
         c = self.params.compass
         s = self.s
         ds = 0.5 * (dl + dr)
-        dth = math.degrees((dl - dr) / m.track_cm)
-        metres = abs(ds) * 0.01
-        quarters = abs(self._turn_rate) / 90.0
-        z = self._normals(7, s.shape[1])
-        k = s[K]
-        counts = (abs(dl) + abs(dr)) * self.odometry.ticks_per_cm  # each may be missed or doubled
-        turn_sd = math.sqrt(
-            (m.turn_frac * self._turn_rate) ** 2
-            + m.heading_walk_deg_per_m**2 * metres
-            + self._count_deg**2 * m.count_error_rate * counts
-        )
-        turn = dth + turn_sd * z[0]  # (slip in a turn is the turn's noise: counts missed or doubled
-        # turn the wheels' heading far more than slip does, and must not teach the scale)
-        mid = (s[TH] + 0.5 * turn) * _DEG
-        dist = ds * k + (m.along_frac * abs(ds)) * z[1]
-        s[X] += dist * np.sin(mid)
-        s[Y] -= dist * np.cos(mid)
-        if quarters > 0.02:  # turning in place: the body creeps sideways
+        n = s.shape[1]
+        z = self._normals(4, n)
+        wheel_cm = abs(dl) + abs(dr)
+        self._heading_var += self._miscount_var * wheel_cm + self._turn_var * abs(dth) + self._quantum_var
+        if ds:
+            mid = (s[TH] + 0.5 * dth) * _DEG
+            dist = ds * s[K] + (m.along_frac * abs(ds)) * z[0]
+            s[X] += dist * np.sin(mid)
+            s[Y] -= dist * np.cos(mid)
+        quarters = abs(dth) / 90.0
+        if dl * dr < 0.0:  # turning in place: the body creeps sideways
             creep = m.creep_cm_per_turn * math.sqrt(quarters)
-            s[X] += creep * z[2]
-            s[Y] += creep * z[3]
-        s[TH] += turn
-        s[TH] -= 360.0 * np.floor(s[TH] * (1.0 / 360.0))
-        # The bias wanders about 0 as the field does (an Ornstein-Uhlenbeck walk: spread bias_sd_deg,
-        # correlation bias_length_m), so a run of odd readings cannot carry it off for good.
-        pull = min(metres / c.bias_length_m, 1.0)
-        s[B] -= pull * s[B]
-        s[B] += math.sqrt(c.bias_sd_deg**2 * 2.0 * pull + c.bias_turn_deg**2 * quarters) * z[4]
-        s[K] += (m.scale_walk_per_m * math.sqrt(metres)) * z[5]
+            s[X] += creep * z[1]
+            s[Y] += creep * z[2]
+        s[TH] += dth
+        # The offset wanders about 0 as the field does (an Ornstein-Uhlenbeck walk over the distance: spread
+        # bias_sd_deg, correlation bias_length_m), so a run of odd readings cannot carry it off for good.
+        pull = min(abs(ds) * 0.01 / c.bias_length_m, 1.0)
+        walk = math.sqrt(c.bias_sd_deg**2 * 2.0 * pull + c.bias_turn_deg**2 * quarters)
+        if pull:
+            s[B] *= 1.0 - pull
+        s[B] += walk * z[3]
         self._clamp(s)
 
     def _compass(self, heading_deg: float, pwm: float) -> None:
-        """Weigh each particle by a fresh compass reading against the bearing of its heading (as it was
-        ``lag_s`` ago) plus its bias and its motor offset times the PWM; the noise includes the encoders'
-        quantisation (the particles' headings move in whole counts) and a held reading's age while turning."""
+        """A Kalman step of every particle's heading toward a fresh compass reading, weighted by how likely
+        the reading was: the residual against the bearing of the heading when the sample was taken, plus
+        the particle's offsets; a reading far from the whole belief resets the headings instead (the
+        wheels lost the turn: lifted, stuck, spun by hand)."""
         c = self.params.compass
-        _, turned = self.odometry.since(c.lag_s)
-        th = self.s[TH] - turned if turned else self.s[TH]
-        r = heading_deg - self.bearings.bearing(th) - self.s[B] - pwm * self.s[M] + 180.0
+        s = self.s
+        lag = self._rate * self.compass_age.age_s  # degrees turned since the sample was taken
+        r = heading_deg - self.bearings.bearing(s[TH] - lag) - s[B] - pwm * s[M] + 180.0
         r -= 360.0 * np.floor(r * (1.0 / 360.0))
         r -= 180.0
-        if abs(float(self.w @ r)) > c.reset_deg:  # the wheels lost the turn (stuck, lifted): trust the compass
-            self.s[TH] = wrap360(self.s[TH] + r + c.sd_deg * self._normals(1, r.size)[0])
+        slope = self.bearings.slope(float(s[TH] @ self.w) if self.w.size else 0.0)
+        if abs(float(self.w @ r)) > c.reset_deg:
+            s[TH] += r / slope + c.sd_deg * self._normals(1, r.size)[0]
+            self._heading_var = 0.0
             return
-        hold = self._turn_rate * self.params.compass.hold_ticks
-        k = -0.5 / (self._compass_var + hold * hold)
-        self.w *= np.exp(k * (r * r)) + self._compass_floor
+        prior = self._heading_var * slope * slope
+        held = (self._rate * self.compass_age.age_sd_s) ** 2  # a held sample's age while turning
+        noise = self._compass_var + held
+        total = prior + noise
+        gain = prior / total / slope
+        if gain > 0.0:
+            s[TH] += gain * r
+            s[TH] += math.sqrt(self._heading_var * noise / total) * self._normals(1, r.size)[0]
+        self.w *= np.exp((-0.5 / total) * (r * r)) + self._compass_floor
+        self._heading_var = 0.0
 
     def _expected(self, lag_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The map's range, its nearest wall and its table uncertainty per particle, for a reading ``lag_s``
@@ -332,13 +380,13 @@ class ParticleFilter:
             rad = th * _DEG
             x = np.minimum(np.maximum(x - driven * np.sin(rad), _EDGE_CM), self._max_x)
             y = np.minimum(np.maximum(y + driven * np.cos(rad), _EDGE_CM), self._max_y)
-            th = wrap360(th - turned)
-        e, nearest, jump, valid = self.table.expected(x, y, th, self.params.filter.fill_budget_rays)
+            th = th - turned
+        e, nearest, jump, valid = self.table.expected(x, y, wrap360(th), self.params.filter.fill_budget_rays)
         return e, nearest, jump, self.w if valid is None else np.where(valid, self.w, 0.0)
 
     def _range(self, range_cm: float) -> None:
         f = self.params.filter
-        e, nearest, jump, w = self._expected(self.params.range.lag_s)
+        e, nearest, jump, w = self._expected(self.range_age.age_s)
         if w is not self.w and not w.any():
             return
         hit, other, peak = self.beam.terms(e, nearest, jump, range_cm)
@@ -365,10 +413,11 @@ class ParticleFilter:
     def _resample(self) -> None:
         f = self.params.filter
         s, w = self.s, self.w
+        th = wrap360(s[TH])
         key = (
             (s[X] * (1.0 / f.kld_bin_cm)).astype(np.int64) * 1_000_003
             + (s[Y] * (1.0 / f.kld_bin_cm)).astype(np.int64) * 1_009
-            + (s[TH] * (1.0 / f.kld_bin_deg)).astype(np.int64)
+            + (th * (1.0 / f.kld_bin_deg)).astype(np.int64)
         )
         key.sort()
         bins = int(np.count_nonzero(key[1:] != key[:-1])) + 1

@@ -195,23 +195,30 @@ class RangeTable:
         self._cones(np.array(pending, dtype=np.intp))
 
     def _cones(self, pending: np.ndarray) -> None:
-        """The cone's range (the nearest of its rays) and its jump for each (slot, heading bin) of ``pending``."""
+        """The cone's range (the nearest of its rays), the nearest wall echoing or not, and how much either
+        jumps, for each (slot, heading bin) of ``pending``."""
         slot, hb = pending[:, 0], pending[:, 1]
         near = (hb[:, None] + np.array([-1, 0, 1]))[:, :, None] + np.array(self._ray_shifts)  # (n, 3, rays)
         rays = self._ray[slot[:, None, None], near % self.bins].astype(np.float32)  # (n, 3, rays, points)
         cones = np.where(rays > 0.0, rays, self.reach_cm).min(axis=2)  # (n, 3, points): the echoing rays
-        self._cone_all[slot, hb] = np.abs(rays[:, 1]).min(axis=1)  # every wall in the cone, echoing or not
-        here = cones[:, 1]
+        walls = np.abs(rays).min(axis=2)  # every wall in the cone, echoing or not
+        self._cone[slot, hb] = cones[:, 1]
+        self._cone_all[slot, hb] = walls[:, 1]
+        self._jump[slot, hb] = np.maximum(self._jumps(cones), self._jumps(walls))
+        self._cone_ready[slot, hb] = True
+
+    def _jumps(self, ranges: np.ndarray) -> np.ndarray:
+        """How far ``ranges`` (n, 3 headings, points) may jump within a lattice square and a heading bin: half
+        the change to the neighbouring headings, plus the square's bilinear misfit, per point (n, points)."""
+        here = ranges[:, 1]
         side = self.sub + 1
-        turned = (0.5 * np.maximum(np.abs(cones[:, 0] - here), np.abs(cones[:, 2] - here))).reshape(-1, side, side)
+        turned = (0.5 * np.maximum(np.abs(ranges[:, 0] - here), np.abs(ranges[:, 2] - here))).reshape(-1, side, side)
         grid = here.reshape(-1, side, side)
         a, b, c, d = grid[:, :-1, :-1], grid[:, :-1, 1:], grid[:, 1:, :-1], grid[:, 1:, 1:]
         corners = [turned[:, :-1, :-1], turned[:, :-1, 1:], turned[:, 1:, :-1], turned[:, 1:, 1:]]
         jump = np.zeros_like(grid)
         jump[:, :-1, :-1] = np.maximum.reduce(corners) + np.abs(a + d - b - c)  # the square whose first corner it is
-        self._cone[slot, hb] = here
-        self._jump[slot, hb] = jump.reshape(len(slot), -1)
-        self._cone_ready[slot, hb] = True
+        return jump.reshape(len(ranges), -1)
 
     def _cast_bins(self, to_cast: list[tuple[int, int, int, int]]) -> None:
         """Cast the lattice's rays of each (slot, row, col, ray bin) and store them, capped at reach."""

@@ -37,7 +37,7 @@ from btnav.formats.atomic import replacing
 from btnav.formats.mission import Mission
 from btnav.formats.rosmap import cell_centre_m, yaw_rad
 from btnav.formats.trace import FORMAT, TraceReader
-from btnav.motion import ACTIONS
+from btnav.motion import ACTIONS, parse_motion
 from btnav.tools.replay import Replayer
 
 __all__ = ["CHANNELS", "SCHEMAS", "export_trace"]
@@ -155,6 +155,7 @@ SCHEMAS: dict[str, dict[str, Any]] = {
                 "properties": {
                     "action": {"enum": list(ACTIONS)},
                     "pwm": {"type": "number", "minimum": 0, "maximum": 1},
+                    "curve": {"type": "number", "minimum": -1, "maximum": 1, "description": "steering while forward"},
                     "text": {"type": "string"},
                 },
             },
@@ -250,7 +251,7 @@ def pose_message(mission: Mission, pose: list[float], ns: int) -> dict[str, Any]
 
 def tick_message(record: dict[str, Any], ns: int) -> dict[str, Any]:
     """A trace tick record as a btnav.Tick."""
-    action, _, pwm = record["cmd"].partition(" ")
+    motion = parse_motion(record["cmd"])
     return {
         "timestamp": _stamp(ns),
         "i": record["i"],
@@ -265,7 +266,7 @@ def tick_message(record: dict[str, Any], ns: int) -> dict[str, Any]:
         "pose": record.get("pose"),
         "pose_sd_cm": record.get("pose_sd_cm"),
         "true_pose": record.get("true_pose"),
-        "command": {"action": action, "pwm": float(pwm) if pwm else 0.0, "text": record["cmd"]},
+        "command": {"action": motion.action, "pwm": motion.pwm, "curve": motion.curve, "text": record["cmd"]},
         "running": record.get("tip"),
         "feedback": record["msg"],
     }

@@ -70,7 +70,8 @@ class GpioMotors:
         return self._last
 
     def apply(self, motion: Motion) -> None:
-        """Drive as ``motion`` says: forward, rotate left, rotate right or stop, at ``motion.pwm``.
+        """Drive as ``motion`` says: forward (steered by ``motion.curve``), rotate left, rotate right or stop,
+        at ``motion.pwm``.
 
         After close() a stop is a no-op and anything else raises DriverError."""
         with self._lock:
@@ -79,7 +80,8 @@ class GpioMotors:
                     return
                 raise DriverError(f"motors on GPIO {self.left_pins} and {self.right_pins}: {motion} after close()")
             if motion.action == "forward":
-                self._robot.forward(motion.pwm)
+                curve = motion.curve  # gpiozero slows one wheel: curve_right bears right, curve_left left
+                self._robot.forward(motion.pwm, curve_left=max(-curve, 0.0), curve_right=max(curve, 0.0))
             elif motion.action == "left":
                 self._robot.left(motion.pwm)
             elif motion.action == "right":
