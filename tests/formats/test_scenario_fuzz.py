@@ -1,7 +1,7 @@
 """Whatever a scenario file holds, load_scenario gives a Scenario the simulator takes, or one MissionError.
 
-The mission-only fuzz is tests/test_mission_fuzz.py; this covers scenarios, scenarios against missions
-they were not written for, and inputs the full-size fuzz (``python -m bench.fuzz``) found.
+The mission fuzz is tests/formats/test_mission_fuzz.py; this covers scenarios, scenarios against missions
+they were not written for, and inputs that once escaped; both share tests/formats/fuzzing.py.
 """
 
 from __future__ import annotations
@@ -13,14 +13,15 @@ from pathlib import Path
 
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from btnav.drivers.sim import build_sim_drivers
 from btnav.errors import MissionError
 from btnav.formats.mission import Mission, load_mission
 from btnav.formats.scenario import SimRobotConfig, load_scenario
-from tests.helpers import MISSIONS, REPO, fuzz_examples, mutate
+from tests.formats.fuzzing import assert_refusal, hidden_breaks, mutate, tagged_scalars
+from tests.helpers import MISSIONS, REPO, fuzz_examples
 
 SCENARIOS = sorted((MISSIONS / "scenarios").glob("*.yaml"))
 SCENARIO_TEXTS = [p.read_text() for p in SCENARIOS] + [
@@ -29,7 +30,6 @@ SCENARIO_TEXTS = [p.read_text() for p in SCENARIOS] + [
 ]
 MISSION_PATHS = sorted(MISSIONS.glob("*.yaml"))
 _LOADED: dict[str, Mission] = {}
-FUZZ = settings(deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 
 
 def mission(name: str) -> Mission:
@@ -44,10 +44,7 @@ def check(path: Path, raw: bytes, target: Mission) -> None:
     try:
         scenario = load_scenario(path, target)
     except MissionError as exc:
-        text = str(exc)
-        assert len(text.splitlines()) == 1, text
-        assert exc.file is not None and exc.line is not None, text
-        assert 1 <= exc.line <= raw.count(b"\n") + 2 or exc.file != str(path), text
+        assert_refusal(exc, path, raw)
         return
     build_sim_drivers(target, scenario, seed=0).close()  # what the loader accepts, the simulator must take
 
@@ -113,21 +110,21 @@ scenario_docs = st.fixed_dictionaries(
 )
 
 
-@settings(FUZZ, max_examples=fuzz_examples(120))
+@settings(max_examples=fuzz_examples(120))
 @given(doc=values)
 def test_arbitrary_yaml_is_a_scenario_or_a_mission_error(tmp_path_factory, doc):
     """Arbitrary YAML data as a scenario never escapes as anything but a one-line MissionError."""
     check(scratch(tmp_path_factory), yaml.safe_dump(doc).encode(), mission("mall"))
 
 
-@settings(FUZZ, max_examples=fuzz_examples(200))
+@settings(max_examples=fuzz_examples(200))
 @given(doc=scenario_docs, target=st.sampled_from(["mall", "paper", "restaurant"]))
 def test_structured_scenarios_load_or_explain(tmp_path_factory, doc, target):
     """Scenarios over the real fields, with cells on and off the map, load into a simulator or fail clearly."""
     check(scratch(tmp_path_factory), yaml.safe_dump(doc).encode(), mission(target))
 
 
-@settings(FUZZ, max_examples=fuzz_examples(200))
+@settings(max_examples=fuzz_examples(200))
 @given(base=st.sampled_from(SCENARIO_TEXTS), data=st.data())
 def test_mutated_scenarios(tmp_path_factory, base, data):
     """Shipped scenarios with characters deleted, replaced or inserted never crash the loader."""
@@ -136,7 +133,16 @@ def test_mutated_scenarios(tmp_path_factory, base, data):
     check(scratch(tmp_path_factory), text.encode("utf-8", "surrogatepass"), mission(target))
 
 
-@settings(FUZZ, max_examples=fuzz_examples(60))
+@settings(max_examples=fuzz_examples(100))
+@given(value=tagged_scalars, brk=st.none() | hidden_breaks, data=st.data())
+def test_tagged_scalars_and_hidden_breaks_in_scenarios(tmp_path_factory, value, brk, data):
+    """Tagged scalars in any scenario field, and hidden line breaks anywhere, are refused in one line."""
+    field = data.draw(st.sampled_from(["compass_noise_deg", "range_dropout", "speed_cm_s"]))
+    text = f"# a comment{brk or ''}robot: {{{field}: {value}}}\n"
+    check(scratch(tmp_path_factory), text.encode("utf-8", "surrogatepass"), mission("paper"))
+
+
+@settings(max_examples=fuzz_examples(60))
 @given(raw=st.binary(max_size=200))
 def test_random_bytes_as_a_scenario(tmp_path_factory, raw):
     """Random bytes are refused with a MissionError (or, rarely, are a valid scenario)."""
@@ -158,7 +164,7 @@ def test_mall_crowd_against_the_paper_names_the_first_bad_cell():
     assert "outside the 10 x 8 map" in info.value.message or "is a wall" in info.value.message
 
 
-# --- inputs the full-size fuzz found (bench/fuzz.py); each should be one MissionError ------------
+# --- inputs that once escaped; each must be one MissionError -------------------------------------
 
 
 FOUND = {
@@ -209,4 +215,4 @@ def test_alias_bomb_is_refused_promptly(tmp_path: Path, loader: str):
     except subprocess.TimeoutExpired:
         pytest.fail("loading a 10-deep alias bomb took over 20 s")
     assert done.returncode == 0, done.stderr
-    assert "unknown key 'a0'" in done.stdout
+    assert "aliases (*name) expand this to more than" in done.stdout
