@@ -67,6 +67,8 @@ RANGE_USED: Key[int] = Key("/robot/range_used")
 SPEED_CM_S: Key[float] = Key("/robot/speed_cm_s")
 TURN_RATE_DEG_S: Key[float] = Key("/robot/turn_rate_deg_s")
 DRIVE_GAIN: Key[float] = Key("/robot/drive_gain")
+CURVE_TRIM: Key[float] = Key("/robot/curve_trim")
+ROLL_CM: Key[float] = Key("/robot/roll_cm")
 TURN_GAIN: Key[float] = Key("/robot/turn_gain")
 MIN_TURN_PWM: Key[float] = Key("/robot/min_turn_pwm")
 REMAINING: Key[list[str]] = Key("/mission/remaining")
@@ -105,6 +107,8 @@ def initial_state(mission: Mission) -> dict[Key[Any], Any]:
         SPEED_CM_S: 0.0,
         TURN_RATE_DEG_S: 0.0,
         DRIVE_GAIN: 1.0,
+        CURVE_TRIM: 0.0,
+        ROLL_CM: 0.0,
         TURN_GAIN: 1.0,
         MIN_TURN_PWM: mission.behaviour.min_turn_pwm,
         REMAINING: [],
@@ -140,6 +144,8 @@ KEYS: tuple[Key[Any], ...] = (
     SPEED_CM_S,
     TURN_RATE_DEG_S,
     DRIVE_GAIN,
+    CURVE_TRIM,
+    ROLL_CM,
     TURN_GAIN,
     MIN_TURN_PWM,
     REMAINING,

@@ -56,7 +56,7 @@ def parse_motion(text: str) -> Motion:
         except ValueError:
             pass
         else:
-            if words[0] in ACTIONS and words[0] != "stop" and (len(words) == 2 or curve != 0.0):
+            if words[0] in ACTIONS and words[0] != "stop":
                 return Motion(words[0], pwm, curve)  # type: ignore[arg-type]
     raise ValueError(f"{text!r} is not a motor command such as 'forward 0.6', 'forward 0.6 curve +0.10' or 'stop'")
 

@@ -23,7 +23,7 @@ from btnav import blackboard as bb
 from btnav.behaviours.base import TURN_READS, TURN_WRITES, MissionBehaviour
 from btnav.behaviours.turning import Turner, TurnState
 from btnav.formats.mission import Mission
-from btnav.localization import LocalizationParams, MotionNoise, ParticleFilter
+from btnav.localization import LocalizationParams, MotionNoise, ParticleFilter, RangeNoise
 from btnav.motion import STOP
 
 __all__ = ["LOST_FIT", "Localise", "Relocalise", "make_filter"]
@@ -39,12 +39,17 @@ MAX_SWEEPS = 3
 SEED = 0
 #: The measured speed and turn rate are smoothed over about this long.
 SPEED_S = 0.25
+#: How far one stop's roll-on moves the learned roll-on (a running average over a few stops).
+ROLL_GAIN = 0.3
 
 
 def make_filter(mission: Mission) -> ParticleFilter:
     """The particle filter for ``mission``'s map, bearings, wheels and sensor."""
     b = mission.bearings
-    params = LocalizationParams(motion=MotionNoise(track_cm=mission.robot.track_width_cm))
+    params = LocalizationParams(
+        motion=MotionNoise(track_cm=mission.robot.track_width_cm),
+        range=RangeNoise(median_of=mission.drivers.rangefinder.queue_len),
+    )
     return ParticleFilter(
         mission.grid.blocked,
         mission.cell_size_cm,
@@ -71,6 +76,7 @@ class Localise(MissionBehaviour):
         bb.MOTION,
         bb.SPEED_CM_S,
         bb.TURN_RATE_DEG_S,
+        bb.ROLL_CM,
     )
     WRITES = (
         bb.POSE,
@@ -86,6 +92,7 @@ class Localise(MissionBehaviour):
         bb.TURN_RATE_DEG_S,
         bb.LOST_S,
         bb.RANGE_USED,
+        bb.ROLL_CM,
     )
 
     def __init__(self, mission: Mission, name: str = "Localise") -> None:
@@ -94,6 +101,9 @@ class Localise(MissionBehaviour):
         self.readings = 0
         self.last: tuple[float, tuple[int, int], float] | None = None  # (time, ticks, heading) a tick ago
         self.lost_since: float | None = None
+        self.last_action = "stop"
+        self.rolling: tuple[int, int] | None = None  # the counts when the motors last stopped from a drive
+        self.last_ticks: tuple[int, int] | None = None
 
     def update(self) -> Status:
         now = self.get(bb.NOW_S)
@@ -112,7 +122,7 @@ class Localise(MissionBehaviour):
         heading = self.get(bb.HEADING_DEG)
         reading = self.get(bb.RANGE_CM)
         motion = self.get(bb.MOTION)  # what the motors ran at since the last tick
-        f.update(now, ticks, heading, reading, 0.0 if motion.action == "stop" else motion.pwm)
+        f.update(now, ticks, heading, reading, motion.mean_pwm, motion.action == "forward")
         est = f.estimate()
         self.put(bb.POSE, (est.row, est.col, est.theta_deg))
         self.put(bb.POSE_SD_CM, est.sd_cm)
@@ -127,6 +137,7 @@ class Localise(MissionBehaviour):
         self._ahead(f, reading)
         self.put(bb.RANGE_USED, f.readings)
         self._speeds(now, ticks, est.theta_deg)
+        self._roll(motion.action, ticks)
         self.lost_since = (self.lost_since or now) if est.fit < LOST_FIT else None
         self.put(bb.LOST_S, 0.0 if self.lost_since is None else now - self.lost_since)
         self.feedback_message = (
@@ -139,7 +150,7 @@ class Localise(MissionBehaviour):
         """Whether the static map explains the reading ahead (a position fix) or not (an obstacle)."""
         if f.readings != self.readings:  # the filter used this very reading: reuse its figures
             self.readings = f.readings
-            self.put(bb.RANGE_EXPECTED_CM, f.expected_last[0])
+            self.put(bb.RANGE_EXPECTED_CM, f.nearest_last)
             self.put(bb.RANGE_EXPLAINED, f.explained_last)
         elif reading is None or reading >= self.mission.behaviour.obstacle_range_cm:
             self.put(bb.RANGE_EXPLAINED, 1.0)  # nothing the robot would stop for
@@ -162,6 +173,22 @@ class Localise(MissionBehaviour):
         a = min(1.0, dt / SPEED_S)
         self.put(bb.SPEED_CM_S, self.get(bb.SPEED_CM_S) + a * (speed - self.get(bb.SPEED_CM_S)))
         self.put(bb.TURN_RATE_DEG_S, self.get(bb.TURN_RATE_DEG_S) + a * (rate - self.get(bb.TURN_RATE_DEG_S)))
+
+    def _roll(self, action: str, ticks: tuple[int, int] | None) -> None:
+        """How far the robot rolls on after a drive stops (the encoders count it, until they stand still for
+        a tick): Drive stops that much early."""
+        if ticks is None:
+            self.rolling = None
+        elif action == "stop" and self.last_action == "forward" and self.last_ticks is not None:
+            self.rolling = self.last_ticks  # the counts when the stop was given
+        elif self.rolling is not None and (action != "stop" or ticks == self.last_ticks):
+            if action == "stop":
+                k = self.mission.cell_size_cm / self.mission.ticks_per_cell
+                rolled = 0.5 * (ticks[0] - self.rolling[0] + ticks[1] - self.rolling[1]) * k
+                self.put(bb.ROLL_CM, self.get(bb.ROLL_CM) + ROLL_GAIN * (rolled - self.get(bb.ROLL_CM)))
+            self.rolling = None
+        self.last_ticks = ticks
+        self.last_action = action
 
 
 class Relocalise(MissionBehaviour):

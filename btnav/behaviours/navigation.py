@@ -15,6 +15,7 @@ from btnav.behaviours.geometry import (
 )
 from btnav.behaviours.turning import Turner, adapt_gain
 from btnav.formats.mission import Mission
+from btnav.motion import Motion
 from btnav.planning.astar import astar
 from btnav.planning.grid import Cell, step
 
@@ -109,11 +110,13 @@ class AlignHeading(MissionBehaviour):
 
 class Drive(MissionBehaviour):
     """Forward along the leg's straight run to the centre of its last cell, without stopping at the cells
-    between; SUCCESS there, or stopped early when the heading or the line needs aligning again or the
-    robot must relocalise (the step then runs again); FAILURE (stopped) when something the map does not
-    have is in the way.
+    between, steered back onto the run's centre line; SUCCESS there, or stopped early when the heading is
+    too far off to steer (the step then aligns again) or the robot must relocalise; FAILURE (stopped) when
+    something the map does not have is in the way.
 
-    Where the robot is comes from the filter (``/robot/pose``); the PWM holds ``drive_speed_cm_s``.
+    Where the robot is comes from the filter (``/robot/pose``). The PWM holds ``drive_speed_cm_s``; the
+    steering ``curve`` turns the heading toward the way back to the line, plus a trim that learns how much
+    these wheels veer on their own (``/robot/curve_trim``); the drive stops by the learned roll-on early.
     """
 
     READS = (
@@ -130,25 +133,34 @@ class Drive(MissionBehaviour):
         bb.TICKS,
         bb.SPEED_CM_S,
         bb.DRIVE_GAIN,
+        bb.CURVE_TRIM,
+        bb.ROLL_CM,
         bb.OBSTACLE_SEEN,
     )
-    WRITES = (bb.MOTION, bb.FAULT, bb.OBSTACLE_SEEN, bb.DRIVE_GAIN, bb.LEG)
+    WRITES = (bb.MOTION, bb.FAULT, bb.OBSTACLE_SEEN, bb.DRIVE_GAIN, bb.CURVE_TRIM, bb.LEG)
 
-    #: Heading more than this off the way back to the run's line: stop and align again.
-    REALIGN_DEG = 8.0
+    #: Heading more than this off the way back to the run's line: stop and turn in place again.
+    REALIGN_DEG = 25.0
     #: The speed is judged once the robot has been driving this long (it accelerates before).
     SPEED_AFTER_S = 0.3
+    #: Steering: curve per degree of heading error (a time constant of about 0.4 s at 60 cm/s on a 15 cm
+    #: track), the trim's rate per degree-second, and the largest curve either gives.
+    CURVE_PER_DEG = 0.011
+    TRIM_PER_DEG_S = 0.006
+    MAX_CURVE = 0.4
+    MAX_TRIM = 0.25
 
     def __init__(self, mission: Mission, name: str = "Drive") -> None:
         super().__init__(name, mission)
         self.run: tuple[Cell, str] | None = None
         self.started_s = 0.0
+        self.last_s = 0.0
         self.last_ticks = (0, 0)
         self.last_motion_s = 0.0
 
     def initialise(self) -> None:
         self.run = self.run_from_here()
-        self.started_s = self.last_motion_s = self.get(bb.NOW_S)
+        self.started_s = self.last_motion_s = self.last_s = self.get(bb.NOW_S)
         self.last_ticks = self.get(bb.TICKS)
 
     def update(self) -> Status:
@@ -158,9 +170,10 @@ class Drive(MissionBehaviour):
             return Status.FAILURE
         end, direction = self.run
         now = self.get(bb.NOW_S)
+        dt, self.last_s = now - self.last_s, now
         pose = self.get(bb.POSE)
         along, across = along_and_across_cm(self.mission, pose, end, direction)
-        if along <= 0.0:
+        if along <= self.get(bb.ROLL_CM):
             return self._stop(f"reached {end}")
         b = self.mission.behaviour
         if self.get(bb.POSE_SD_CM) > b.relocalise_sd_cm or self.get(bb.LOST_S) > 0.0:
@@ -189,11 +202,16 @@ class Drive(MissionBehaviour):
                 f"encoders report no motion for {now - self.last_motion_s:.1f} s driving to {end}"
             )
         gain = self.get(bb.DRIVE_GAIN)
-        if b.drive_speed_cm_s is not None and now - self.started_s >= self.SPEED_AFTER_S:
-            gain = adapt_gain(gain, self.get(bb.SPEED_CM_S), b.drive_speed_cm_s)
-            self.put(bb.DRIVE_GAIN, gain)
-        self.command("forward", min(1.0, b.forward_pwm * gain))
-        self.feedback_message = f"driving {direction} to {end}: {along:.0f} cm to go"
+        trim = self.get(bb.CURVE_TRIM)
+        if now - self.started_s >= self.SPEED_AFTER_S:
+            if b.drive_speed_cm_s is not None:
+                gain = adapt_gain(gain, self.get(bb.SPEED_CM_S), b.drive_speed_cm_s)
+                self.put(bb.DRIVE_GAIN, gain)
+            trim = min(self.MAX_TRIM, max(-self.MAX_TRIM, trim + self.TRIM_PER_DEG_S * off * dt))
+            self.put(bb.CURVE_TRIM, trim)
+        curve = min(self.MAX_CURVE, max(-self.MAX_CURVE, self.CURVE_PER_DEG * off + trim))
+        self.put(bb.MOTION, Motion("forward", min(1.0, b.forward_pwm * gain), round(curve, 2)))
+        self.feedback_message = f"driving {direction} to {end}: {along:.0f} cm to go, {across:+.0f} cm off the line"
         return Status.RUNNING
 
     def _stop(self, why: str) -> Status:

@@ -1,12 +1,11 @@
 """Where the robot is on its map, from encoders, compass and ultrasonic: pure numpy, no tree, no files.
 
-``ParticleFilter`` is the localizer the robot uses (chosen by measurement over ``HistogramFilter``; see
-docs/localization.md). Both take a grid (True = blocked), the cell size, the four measured bearings and
-the ticks per cm, and report a :class:`PoseEstimate` in cell units.
+``ParticleFilter`` is the localizer the robot uses (chosen by measurement over a histogram filter; see
+docs/localization.md). It takes a grid (True = blocked), the cell size, the four measured bearings and
+the ticks per cm, and reports a :class:`PoseEstimate` in cell units.
 """
 
 from btnav.localization.estimate import Localizer, PoseEstimate
-from btnav.localization.histogram import HistogramFilter
 from btnav.localization.params import CompassNoise, FilterParams, LocalizationParams, MotionNoise, RangeNoise
 from btnav.localization.particles import ParticleFilter
 from btnav.localization.ranges import RangeTable
@@ -14,7 +13,6 @@ from btnav.localization.ranges import RangeTable
 __all__ = [
     "CompassNoise",
     "FilterParams",
-    "HistogramFilter",
     "LocalizationParams",
     "Localizer",
     "MotionNoise",

@@ -1,10 +1,14 @@
 """The beam model of the ultrasonic (Thrun, Burgard and Fox, *Probabilistic Robotics*, table 6.1).
 
-A reading ``z`` against the range ``e`` the static map predicts is a mixture of: a hit on the map (a
-Gaussian around ``e`` whose spread grows past the trusted range and with the table's own uncertainty),
-an unexpected nearer object (a truncated exponential on ``[0, e)``: people), a lost echo (a narrow band at
-the sensor's reach) and anything at all (uniform). The hit's share of that mixture is what
-"the map explains this reading" means: a position fix, not an obstacle.
+A reading ``z`` against what the static map predicts is a mixture of: a hit on the map, an unexpected
+nearer object (a truncated exponential on ``[0, lo)``: people), a lost echo (a narrow band at the
+sensor's reach) and anything at all (uniform). The map predicts an interval ``[lo, hi]`` rather than one
+range (the range table: a cone whose edges are fuzzy, walls that may or may not echo at a glancing
+angle), and a hit is a Gaussian in how far the reading falls outside it, its spread growing past the
+trusted range. A reading anywhere inside the interval fits as well as a reading of a wall met squarely:
+an interval that says little must not count against the particles in it. A map with nothing within
+reach predicts the sensor's longest reading, not a wall at the reach. The hit's share of the mixture is
+what "the map explains this reading" means: a position fix, not an obstacle.
 """
 
 from __future__ import annotations
@@ -19,7 +23,7 @@ _SQRT_2PI = math.sqrt(2.0 * math.pi)
 
 
 class BeamModel:
-    """Likelihoods of one reading against many expected ranges."""
+    """Likelihoods of one reading against many predicted intervals."""
 
     def __init__(self, noise: RangeNoise) -> None:
         self.noise = noise
@@ -31,37 +35,28 @@ class BeamModel:
         self._max = noise.z_max / total / noise.max_width_cm
         self._rand = noise.z_rand / total / noise.reach_cm
         self._lam = 1.0 / noise.short_scale_cm
-        self._var0 = noise.sd_cm**2
-        self._far = noise.far_sd_per_cm
-        self._trusted = noise.trusted_cm
-        self._jump2 = noise.model_jump**2
-        self._glance = noise.glance_echo
+        self._edge = noise.reach_cm - noise.max_width_cm
 
-    def terms(
-        self, expected: np.ndarray, nearest: np.ndarray, jump: np.ndarray, z: float
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(hit, other, peak)`` densities of reading ``z`` per expected range ``expected`` (the walls that
-        echo) and ``nearest`` (every wall in the cone, glancing ones too: some floors and sensors hear
-        them; ``glance_echo`` of the hit goes there): ``hit + other`` is the likelihood; ``peak`` is what
-        ``hit`` would be had the reading matched the map exactly."""
+    def spread_cm(self, z: float) -> float:
+        """The noise of a reading ``z`` of the map: the datasheet's, growing past the trusted range."""
         n = self.noise
-        z = min(z, n.reach_cm)
-        far = np.maximum(expected - self._trusted, 0.0) * self._far
-        jump = jump.astype(np.float64)
-        var = self._var0 + far * far + self._jump2 * (jump * jump)
-        d = z - expected
-        peak = self._hit / np.sqrt(var)
-        g = z - nearest
-        k = -0.5 / var
-        hit = peak * ((1.0 - self._glance) * np.exp(k * (d * d)) + self._glance * np.exp(k * (g * g)))
+        far = max(z - n.trusted_cm, 0.0) * n.far_sd_per_cm
+        return math.sqrt(n.sd_cm**2 + far * far)
+
+    def terms(self, lo: np.ndarray, hi: np.ndarray, z: float) -> tuple[np.ndarray, np.ndarray, float]:
+        """``(hit, other, peak)`` densities of reading ``z`` per predicted interval ``[lo, hi]``: ``hit + other``
+        is the likelihood; ``peak`` is what ``hit`` is for a reading inside its interval."""
+        z = min(z, self.noise.reach_cm)
+        sd = self.spread_cm(z)
+        peak = self._hit / sd
+        out = np.maximum(lo - z, 0.0) + np.maximum(z - hi, 0.0)
+        hit = np.where(lo < self._edge, peak * np.exp((-0.5 / (sd * sd)) * (out * out)), 0.0)
         lam = self._lam
-        short = np.where(
-            d < 0.0, (self._short * lam * math.exp(-lam * z)) / (1.0 - np.exp(-lam * expected) + 1e-9), 0.0
-        )
-        flat = self._rand + (self._max if z >= n.reach_cm - n.max_width_cm else 0.0)
+        short = np.where(z < lo, (self._short * lam * math.exp(-lam * z)) / (1.0 - np.exp(-lam * lo) + 1e-9), 0.0)
+        flat = self._rand + (self._max if z >= self._edge else 0.0)
         return hit, short + flat, peak
 
-    def likelihood(self, expected: np.ndarray, nearest: np.ndarray, jump: np.ndarray, z: float) -> np.ndarray:
-        """p(z | e) for each expected range ``e`` (cm), nearest wall, and table uncertainty ``jump`` (cm)."""
-        hit, other, _ = self.terms(expected, nearest, jump, z)
+    def likelihood(self, lo: np.ndarray, hi: np.ndarray, z: float) -> np.ndarray:
+        """p(z | [lo, hi]) for each predicted interval (cm)."""
+        hit, other, _ = self.terms(lo, hi, z)
         return hit + other

@@ -34,9 +34,10 @@ class CompassNoise:
     outlier: float = 0.02  #: probability that a reading is garbage (a steel door, a glitch)
     reset_deg: float = 35.0  #: a reading this far from the whole belief resets the headings to it
     motor_sd_deg: float = 4.0  #: prior spread of the offset the motors' current puts on it, per unit PWM
-    bias_sd_deg: float = 3.0  #: spread of the offset about 0 (the bearings were measured on site with it)
+    bias_sd_deg: float = 2.0  #: spread of the offset about 0 (the bearings were measured on site with it)
     bias_length_m: float = 1.5  #: the floor's field changes over about this distance (steel shelving: 1-2 m)
     bias_turn_deg: float = 0.3  #: how much the offset may differ between headings, per quarter turn
+    learn_share: float = 0.3  #: share of what the ultrasonic says about the offset that the heading takes
 
 
 @dataclass(frozen=True)

@@ -1,12 +1,13 @@
 """What the ultrasonic should read from any pose, from the static map alone: a lazy, bounded table.
 
 For each free cell the table holds, on a lattice of ``(sub + 1) x (sub + 1)`` points spanning the cell and
-at ``bins`` headings, the nearest wall (or map edge) over the rays of the sensor's cone that meet their
-wall squarely enough to echo (``grazing_deg``), the nearest wall echoing or not, both capped at
-``reach_cm``, and how much the first jumps to the neighbouring points and headings (a cone edge grazing a
-wall, a corner: places where a small pose error changes the reading a lot, so a reading there says little).
-A lookup blends the four lattice points around the pose (bilinear; nearest heading bin), so one update of
-hundreds of particles is a few gathers.
+at ``bins`` headings, the interval the reading may fall in: from the nearest wall (or map edge) anywhere in
+the sensor's cone, echoing or not, to the nearest wall met squarely enough to echo (``grazing_deg``), both
+capped at ``reach_cm``, over the headings ``EDGE_BINS`` either side (a real cone's edges are fuzzy). Where
+walls are met squarely the interval is a point; where a cone edge grazes a wall or slips past a corner it
+is wide, and a reading there says little. A lookup blends the four lattice points around the pose
+(bilinear; nearest heading bin) and widens the interval by how badly the four disagree with a plane (a
+corner between them), so one update of hundreds of particles is a few gathers.
 
 Nothing is computed up front: a (cell, heading) pair is filled the first time a lookup needs it, its rays
 shared with the neighbouring headings, and only ``capacity`` cells are kept (the least recently used are
@@ -24,6 +25,10 @@ from btnav.localization.rays import cast_faces
 
 #: Lattice points on a cell's edge are cast from this far inside it, so they belong to the cell.
 _INSET = 1e-6
+#: A real cone's edges are fuzzy: a reading may be what the crisp cone reads this many bins either side.
+EDGE_BINS = 1
+#: The work of one (cell, heading) cone from cached rays, in rays cast (for the fill budget).
+CONE_COST = 0.5
 _ZERO, _UNCACHED = 0, 1
 
 
@@ -52,6 +57,7 @@ class RangeTable:
         self.sub, self.bins = int(sub), int(bins)
         self.bin_deg = 360.0 / self.bins
         self._ray_shifts = sorted({int(round(o / self.bin_deg)) for o in cone_offsets_deg})
+        self._near = np.arange(-EDGE_BINS, EDGE_BINS + 1)
         side = self.sub + 1
         self._points = side * side
         frac = np.clip(np.arange(side) / self.sub, _INSET, 1.0 - _INSET)
@@ -61,9 +67,9 @@ class RangeTable:
         self._slot_of = np.where(self.blocked, _ZERO, _UNCACHED).astype(np.int32)
         total = capacity + 2
         shape = (total, self.bins, self._points)
-        self._cone = np.zeros(shape, dtype=np.float16)
-        self._cone_all = np.zeros(shape, dtype=np.float16)
-        self._jump = np.zeros(shape, dtype=np.float16)
+        self._lo = np.zeros(shape, dtype=np.float16)
+        self._hi = np.zeros(shape, dtype=np.float16)
+        self._misfit = np.zeros(shape, dtype=np.float16)
         self._ray = np.zeros(shape, dtype=np.float16)
         self._cone_ready = np.zeros((total, self.bins), dtype=bool)
         self._ray_ready = np.zeros((total, self.bins), dtype=bool)
@@ -81,15 +87,14 @@ class RangeTable:
     @property
     def nbytes(self) -> int:
         """Memory held by the table's arrays."""
-        return sum(a.nbytes for a in (self._cone, self._cone_all, self._jump, self._ray, self._slot_of, self._stamp))
+        return sum(a.nbytes for a in (self._lo, self._hi, self._misfit, self._ray, self._slot_of, self._stamp))
 
     def expected(
         self, x: np.ndarray, y: np.ndarray, theta_deg: np.ndarray, budget_rays: int | None = None
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
-        """``(range, nearest, jump, valid)`` at each pose: the expected reading (cm, at most ``reach_cm``; 0
-        inside a wall), the nearest wall in the cone echoing or not, how far the reading may jump within a
-        lattice square and a heading bin, and (only when filling the table would have cast more than
-        ``budget_rays`` rays) which values are computed; None: all are.
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """``(lo, hi, valid)`` at each pose: the interval the reading may fall in (cm, at most ``reach_cm``;
+        0 inside a wall), and (only when filling the table would have cast more than ``budget_rays`` rays)
+        which values are computed; None: all are.
 
         Positions must lie on the map (``0 <= x < cols * cell_cm``, same for y) and headings in [0, 360).
         """
@@ -120,46 +125,15 @@ class RangeTable:
         self._stamp[slots] = self._clock
         base = key * self._points + j0 * (s + 1) + i0
         values = []
-        for t in (self._cone.ravel(), self._cone_all.ravel()):
+        for t in (self._lo.ravel(), self._hi.ravel()):
             t00 = t[base]
             t01 = t[base + 1]
             t10 = t[base + (s + 1)]
             t11 = t[base + (s + 2)]
             top = t00 + (t01 - t00) * fu
             values.append(top + (t10 + (t11 - t10) * fu - top) * fv)
-        return values[0], values[1], self._jump.ravel()[base], valid
-
-    def lattice(self, row0: int, col0: int, cells: int, bins: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Expected range, nearest wall and jump (as :meth:`expected`) at the lattice points of a square
-        block of ``cells`` x ``cells`` cells from (row0, col0) (points ``i / sub`` of each cell, ``i < sub``:
-        ``cells * sub`` per side), at each heading bin of ``bins``: three arrays of shape
-        ``(len(bins), cells * sub, cells * sub)``. Cells off the map read 0, like walls."""
-        s = self.sub
-        rr = np.arange(row0, row0 + cells)
-        cc = np.arange(col0, col0 + cells)
-        on = ((rr >= 0) & (rr < self.rows))[:, None] & ((cc >= 0) & (cc < self.cols))[None, :]
-        r = np.clip(rr, 0, self.rows - 1)[:, None].repeat(cells, 1)
-        c = np.clip(cc, 0, self.cols - 1)[None, :].repeat(cells, 0)
-        hh = np.asarray(bins, dtype=np.intp) % self.bins
-        rk, ck, hk = (np.broadcast_to(a, (hh.size, cells, cells)).ravel() for a in (r, c, hh[:, None, None]))
-        slots = np.where(on, self._slot_of[r, c], _ZERO)
-        sk = np.broadcast_to(slots, (hh.size, cells, cells)).ravel()
-        if not self._cone_ready.ravel()[sk * self.bins + hk].all():
-            live = sk != _ZERO
-            self._fill(rk[live], ck[live], hk[live], sk[live], None)
-            slots = np.where(on, self._slot_of[r, c], _ZERO)
-        self._clock += 1
-        self._stamp[slots] = self._clock
-        local = np.arange(s)[:, None] * (s + 1) + np.arange(s)[None, :]  # (j, i) inside a cell
-        idx = (slots[None, :, :, None, None] * self.bins + hh[:, None, None, None, None]) * self._points + local[
-            None, None, None, :, :
-        ]  # (bins, cell row, cell col, j, i)
-        idx = idx.transpose(0, 1, 3, 2, 4).reshape(hh.size, cells * s, cells * s)
-        return (
-            self._cone.ravel()[idx].astype(np.float64),
-            self._cone_all.ravel()[idx].astype(np.float64),
-            self._jump.ravel()[idx],
-        )
+        misfit = self._misfit.ravel()[base]
+        return values[0] - misfit, values[1] + misfit, valid
 
     def _fill(self, r: np.ndarray, c: np.ndarray, h: np.ndarray, slots: np.ndarray, budget: int | None) -> None:
         """Compute the (cell, heading) pairs the lookup needs that are not ready yet, the most needed first,
@@ -181,10 +155,11 @@ class RangeTable:
                 slot = self._take_slot((rr, cc))
                 self._slot_of[rr, cc] = slot
             needed = {
-                (near + shift) % self.bins for near in (hb - 1, hb, hb + 1) for shift in self._ray_shifts
+                (hb + near + shift) % self.bins for near in self._near for shift in self._ray_shifts
             }  # the neighbouring headings too: how much the reading jumps
             new = [rb for rb in sorted(needed) if not self._ray_ready[slot, rb]]
-            if budget is not None and pending and (len(to_cast) + len(new)) * self._points > budget:
+            cost = (len(to_cast) + len(new) + CONE_COST * (len(pending) + 1)) * self._points
+            if budget is not None and pending and cost > budget:
                 break
             for rb in new:
                 self._ray_ready[slot, rb] = True
@@ -195,30 +170,23 @@ class RangeTable:
         self._cones(np.array(pending, dtype=np.intp))
 
     def _cones(self, pending: np.ndarray) -> None:
-        """The cone's range (the nearest of its rays), the nearest wall echoing or not, and how much either
-        jumps, for each (slot, heading bin) of ``pending``."""
+        """The reading's interval at each lattice point, and each lattice square's misfit to a plane, for each
+        (slot, heading bin) of ``pending``."""
         slot, hb = pending[:, 0], pending[:, 1]
-        near = (hb[:, None] + np.array([-1, 0, 1]))[:, :, None] + np.array(self._ray_shifts)  # (n, 3, rays)
-        rays = self._ray[slot[:, None, None], near % self.bins].astype(np.float32)  # (n, 3, rays, points)
-        cones = np.where(rays > 0.0, rays, self.reach_cm).min(axis=2)  # (n, 3, points): the echoing rays
+        near = (hb[:, None] + self._near)[:, :, None] + np.array(self._ray_shifts)  # (n, headings, rays)
+        rays = self._ray[slot[:, None, None], near % self.bins].astype(np.float32)  # (n, headings, rays, points)
+        echo = np.where(rays > 0.0, rays, self.reach_cm).min(axis=2)  # (n, headings, points): echoing rays
         walls = np.abs(rays).min(axis=2)  # every wall in the cone, echoing or not
-        self._cone[slot, hb] = cones[:, 1]
-        self._cone_all[slot, hb] = walls[:, 1]
-        self._jump[slot, hb] = np.maximum(self._jumps(cones), self._jumps(walls))
-        self._cone_ready[slot, hb] = True
-
-    def _jumps(self, ranges: np.ndarray) -> np.ndarray:
-        """How far ``ranges`` (n, 3 headings, points) may jump within a lattice square and a heading bin: half
-        the change to the neighbouring headings, plus the square's bilinear misfit, per point (n, points)."""
-        here = ranges[:, 1]
+        lo, hi = walls.min(axis=1), echo.max(axis=1)  # (n, points)
         side = self.sub + 1
-        turned = (0.5 * np.maximum(np.abs(ranges[:, 0] - here), np.abs(ranges[:, 2] - here))).reshape(-1, side, side)
-        grid = here.reshape(-1, side, side)
-        a, b, c, d = grid[:, :-1, :-1], grid[:, :-1, 1:], grid[:, 1:, :-1], grid[:, 1:, 1:]
-        corners = [turned[:, :-1, :-1], turned[:, :-1, 1:], turned[:, 1:, :-1], turned[:, 1:, 1:]]
-        jump = np.zeros_like(grid)
-        jump[:, :-1, :-1] = np.maximum.reduce(corners) + np.abs(a + d - b - c)  # the square whose first corner it is
-        return jump.reshape(len(ranges), -1)
+        misfit = np.zeros((len(slot), side, side), dtype=np.float32)
+        for grid in (lo.reshape(-1, side, side), hi.reshape(-1, side, side)):
+            a, b, c, d = grid[:, :-1, :-1], grid[:, :-1, 1:], grid[:, 1:, :-1], grid[:, 1:, 1:]
+            misfit[:, :-1, :-1] = np.maximum(misfit[:, :-1, :-1], np.abs(a + d - b - c))  # by its first corner
+        self._lo[slot, hb] = lo
+        self._hi[slot, hb] = hi
+        self._misfit[slot, hb] = misfit.reshape(len(slot), -1)
+        self._cone_ready[slot, hb] = True
 
     def _cast_bins(self, to_cast: list[tuple[int, int, int, int]]) -> None:
         """Cast the lattice's rays of each (slot, row, col, ray bin) and store them, capped at reach."""
@@ -255,7 +223,7 @@ class RangeTable:
     def _grow(self) -> None:
         """Double the pools: only when one lookup spans more cells than they hold."""
         total = len(self._owner)
-        for name in ("_cone", "_cone_all", "_jump", "_ray", "_cone_ready", "_ray_ready", "_stamp"):
+        for name in ("_lo", "_hi", "_misfit", "_ray", "_cone_ready", "_ray_ready", "_stamp"):
             a = getattr(self, name)
             setattr(self, name, np.concatenate([a, np.zeros_like(a)]))
         self._owner.extend([None] * total)
