@@ -7,13 +7,10 @@ import math
 import numpy as np
 
 from btnav.formats.scenario import SimRobotConfig
-from btnav.localization.params import LocalizationParams, RangeNoise
 from btnav.localization.particles import ParticleFilter, kld_count
 from tests.localization.drive import CELL, LOOP, drive, room_mission
 
 MISSION = room_mission()
-#: The drives here read the ultrasonic at once (no ping queue), so the filter expects no lag.
-PARAMS = LocalizationParams(range=RangeNoise(lag_s=0.0))
 
 
 def make() -> ParticleFilter:
@@ -23,7 +20,6 @@ def make() -> ParticleFilter:
         CELL,
         [b.forward, b.right, b.backward, b.left],
         MISSION.ticks_per_cell / CELL,
-        PARAMS,
         seed=3,
     )
 
@@ -63,7 +59,7 @@ def test_the_map_explains_the_wall_not_a_person() -> None:
     f.reset(3.0, 0.0, 90.0)
     for t in range(10):
         f.update(0.05 * t, (0, 0), float(MISSION.bearings.right), None)
-    wall, _ = f.expected_range()
+    wall, _ = f.ahead(0.0)
     assert abs(wall - 1.5 * CELL) < 5.0  # from the centre of column 0 to the pillar's face at column 2
     assert f.explained(wall) > 0.9
     assert f.explained(0.5 * wall) < 0.1

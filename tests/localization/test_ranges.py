@@ -23,19 +23,20 @@ def _exact(x: float, y: float, th: float) -> float:
 @settings(max_examples=60)
 @given(st.integers(0, 6), st.integers(0, 7), st.integers(0, 8), st.integers(0, 8), st.integers(0, 287))
 def test_exact_on_the_lattice(row: int, col: int, i: int, j: int, b: int) -> None:
-    """At a lattice point and a bin's heading the table holds the cone's range (to float16 precision)."""
+    """At a lattice point and a bin's heading the cone's range lies in the table's interval (to float16 precision)."""
     if BLOCKED[row, col]:
         return
     table = RangeTable(BLOCKED, CELL, RAYS)
     x = (col + min(max(i / 8, 1e-6), 1 - 1e-6)) * CELL
     y = (row + min(max(j / 8, 1e-6), 1 - 1e-6)) * CELL
-    value, nearest, _, _ = table.expected(np.array([x]), np.array([y]), np.array([b * 1.25]))
-    assert abs(float(nearest[0]) - _exact(x, y, b * 1.25)) <= 0.002 * 400 + 1e-3
-    assert float(value[0]) >= float(nearest[0]) - 1e-3  # the echoing walls are never nearer than all walls
+    lo, hi, _ = table.expected(np.array([x]), np.array([y]), np.array([b * 1.25]))
+    exact = _exact(x, y, b * 1.25)
+    tol = 0.002 * 400 + 1e-3
+    assert float(lo[0]) - tol <= exact <= float(hi[0]) + tol
 
 
-def test_interpolation_errors_are_covered_by_the_jump() -> None:
-    """Off the lattice the error is small where the table says so: within 3 sd of its own uncertainty."""
+def test_interpolation_errors_are_covered_by_the_interval() -> None:
+    """Off the lattice the cone's range falls in the interval, give or take 3 sd of a reading's noise."""
     rng = np.random.default_rng(0)
     free = np.argwhere(~BLOCKED)
     k = rng.integers(0, len(free), 400)
@@ -43,10 +44,10 @@ def test_interpolation_errors_are_covered_by_the_jump() -> None:
     y = (free[k, 0] + rng.random(400)) * CELL
     th = rng.uniform(0.0, 360.0, 400)
     table = RangeTable(BLOCKED, CELL, RAYS)
-    _, value, jump, _ = table.expected(x, y, th)
+    lo, hi, _ = table.expected(x, y, th)
     exact = np.array([_exact(*p) for p in zip(x, y, th)])
-    z = np.abs(value - exact) / np.sqrt(4.0 + jump.astype(float) ** 2)
-    assert np.mean(z > 3.0) < 0.01
+    outside = np.maximum(lo - exact, 0.0) + np.maximum(exact - hi, 0.0)
+    assert np.mean(outside > 3.0 * 2.0) < 0.01
 
 
 def test_walls_read_zero_and_capacity_is_bounded() -> None:
@@ -66,21 +67,9 @@ def test_a_budget_leaves_the_rest_for_later() -> None:
     x = (np.arange(8) + 0.5) * CELL
     y = np.full(8, 0.5 * CELL)
     th = np.full(8, 180.0)
-    _, _, _, valid = table.expected(x, y, th, budget_rays=100)
+    _, _, valid = table.expected(x, y, th, budget_rays=100)
     assert valid is not None and 0 < valid.sum() < 8
     for _ in range(10):
-        _, _, _, valid = table.expected(x, y, th, budget_rays=100)
+        _, _, valid = table.expected(x, y, th, budget_rays=100)
     assert valid is None or valid.all()
 
-
-def test_lattice_block_matches_lookups() -> None:
-    """The histogram filter's block read gives the same values as point lookups at those lattice points."""
-    table = RangeTable(BLOCKED, CELL, RAYS, grazing_deg=45.0)
-    values, _, _ = table.lattice(4, 3, 2, np.array([0, 72]))
-    for bi, b in enumerate((0, 72)):
-        for j in (0, 5, 11):
-            for i in (0, 7, 15):
-                x = (3 + i / 8) * CELL + 1e-6
-                y = (4 + j / 8) * CELL + 1e-6
-                point, _, _, _ = table.expected(np.array([x]), np.array([y]), np.array([b * 1.25]))
-                assert abs(values[bi, j, i] - float(point[0])) < 0.5
