@@ -1,8 +1,8 @@
 """The mission's behaviours: py_trees leaves that read and write the blackboard, nothing else."""
 
-from btnav.behaviours.guards import NoFault
+from btnav.behaviours.guards import AtKeyPoint, NoFault
 from btnav.behaviours.localise import Localise, Relocalise
-from btnav.behaviours.navigation import AlignHeading, AtKeyPoint, Drive, MarkVisited, PlanPath
+from btnav.behaviours.navigation import AlignHeading, Drive, MarkVisited, PlanPath
 from btnav.behaviours.obstacles import ObstacleWait, Replan, RetryUntilTimeout
 from btnav.behaviours.recoveries import DEFAULT_RECOVERIES, Recovery, TryBack, TryLeft, TryRight, TryTurn
 from btnav.behaviours.sensing import WatchSensors

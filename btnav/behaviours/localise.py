@@ -17,11 +17,14 @@ key points.
 
 from __future__ import annotations
 
+from typing import Any
+
 from py_trees.common import Status
 
 from btnav import blackboard as bb
 from btnav.behaviours.base import TURN_READS, TURN_WRITES, MissionBehaviour
-from btnav.behaviours.turning import Turner, TurnState
+from btnav.behaviours.ports import tunable
+from btnav.behaviours.turning import TURN_PORTS, Turner, TurnState
 from btnav.formats.mission import Mission
 from btnav.localization import LocalizationParams, MotionNoise, ParticleFilter, RangeNoise
 from btnav.motion import STOP
@@ -95,8 +98,10 @@ class Localise(MissionBehaviour):
         bb.ROLL_CM,
     )
 
-    def __init__(self, mission: Mission, name: str = "Localise") -> None:
-        super().__init__(name, mission)
+    NAME = "Localise"
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
         self.filter: ParticleFilter | None = None
         self.readings = 0
         self.last: tuple[float, tuple[int, int], float] | None = None  # (time, ticks, heading) a tick ago
@@ -198,8 +203,11 @@ class Relocalise(MissionBehaviour):
     READS = (bb.POSE_SD_CM, bb.LOST_S, bb.CELL, bb.POSE, bb.EVENTS, bb.RANGE_USED, *TURN_READS)
     WRITES = (bb.SPREAD_CELLS, bb.FAULT, bb.EVENTS, *TURN_WRITES)
 
-    def __init__(self, mission: Mission, name: str = "Relocalise") -> None:
-        super().__init__(name, mission)
+    PORTS = (*TURN_PORTS, tunable("relocalise_sd_cm", "relocalise_sd_cm"))
+    NAME = "Relocalise"
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
         self.sweeps = 0
         self.turned = 0.0
         self.last_theta: float | None = None
@@ -209,7 +217,7 @@ class Relocalise(MissionBehaviour):
 
     def needed(self) -> str | None:
         """Why the robot must find itself again, or None."""
-        sd, limit = self.get(bb.POSE_SD_CM), self.mission.behaviour.relocalise_sd_cm
+        sd, limit = self.get(bb.POSE_SD_CM), self.port("relocalise_sd_cm")
         if self.get(bb.LOST_S) >= LOST_S:
             return "the map stopped fitting the readings"
         if sd > limit:

@@ -2,24 +2,26 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from py_trees.common import Status
 
 from btnav import blackboard as bb
 from btnav.angles import signed_diff_deg, theta_of
-from btnav.behaviours.base import TURN_READS, TURN_WRITES, MissionBehaviour, near_centre_cm
+from btnav.behaviours.base import TURN_READS, TURN_WRITES, MissionBehaviour
 from btnav.behaviours.geometry import (
     active_blocked,
     along_and_across_cm,
     distance_to_go_cm,
     steer_deg,
 )
-from btnav.behaviours.turning import Turner, adapt_gain
-from btnav.formats.mission import Mission
+from btnav.behaviours.ports import KEY_POINT, tunable
+from btnav.behaviours.turning import TURN_PORTS, Turner, adapt_gain
 from btnav.motion import Motion
 from btnav.planning.astar import astar
 from btnav.planning.grid import Cell, step
 
-__all__ = ["AlignHeading", "AtKeyPoint", "Drive", "MarkVisited", "PlanPath"]
+__all__ = ["AlignHeading", "Drive", "MarkVisited", "PlanPath"]
 
 
 class PlanPath(MissionBehaviour):
@@ -32,24 +34,22 @@ class PlanPath(MissionBehaviour):
 
     READS = (bb.CELL, bb.BLOCKED, bb.NOW_S, bb.REMAINING)
     WRITES = (bb.LEG, bb.REMAINING)
-
-    def __init__(self, target: str, mission: Mission) -> None:
-        super().__init__(f"Plan path to {target}", mission)
-        self.target = target
+    PORTS = (KEY_POINT,)
+    NAME = "Plan path to {kp}"
 
     def update(self) -> Status:
-        here = self.get(bb.CELL)
-        goal = self.mission.keypoints[self.target]
+        here, target = self.get(bb.CELL), self.port("kp")
+        goal = self.mission.keypoints[target]
         avoid = [c for c in active_blocked(self.get(bb.BLOCKED), self.get(bb.NOW_S)) if c != here]
         path = astar(self.mission.grid, here, goal, blocked=avoid) if avoid else None
         path = path or astar(self.mission.grid, here, goal)
         if path is None:
-            self.feedback_message = f"no way from {here} to {self.target} {goal}"
+            self.feedback_message = f"no way from {here} to {target} {goal}"
             return Status.FAILURE
-        remaining = [n for n in self.get(bb.REMAINING) if n != self.target]
-        self.put(bb.REMAINING, [self.target, *remaining])
+        remaining = [n for n in self.get(bb.REMAINING) if n != target]
+        self.put(bb.REMAINING, [target, *remaining])
         self.put(bb.LEG, path)
-        self.feedback_message = f"leg to {self.target}: {len(path) - 1} cells"
+        self.feedback_message = f"leg to {target}: {len(path) - 1} cells"
         return Status.SUCCESS
 
 
@@ -68,9 +68,11 @@ class AlignHeading(MissionBehaviour):
         *TURN_READS,
     )
     WRITES = (bb.FACING, bb.FAULT, bb.OBSTACLE_SEEN, bb.LEG, *TURN_WRITES)
+    PORTS = TURN_PORTS
+    NAME = "Align heading"
 
-    def __init__(self, mission: Mission, name: str = "Align heading") -> None:
-        super().__init__(name, mission)
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
         self.turner: Turner | None = None
         self.direction = ""
 
@@ -138,6 +140,12 @@ class Drive(MissionBehaviour):
         bb.OBSTACLE_SEEN,
     )
     WRITES = (bb.MOTION, bb.FAULT, bb.OBSTACLE_SEEN, bb.DRIVE_GAIN, bb.CURVE_TRIM, bb.LEG)
+    PORTS = (
+        tunable("pwm", "forward_pwm"),
+        tunable("encoder_timeout_s", "encoder_timeout_s"),
+        tunable("relocalise_sd_cm", "relocalise_sd_cm"),
+    )
+    NAME = "Drive"
 
     #: Heading more than this off the way back to the run's line: stop and turn in place again.
     REALIGN_DEG = 25.0
@@ -150,8 +158,8 @@ class Drive(MissionBehaviour):
     MAX_CURVE = 0.4
     MAX_TRIM = 0.25
 
-    def __init__(self, mission: Mission, name: str = "Drive") -> None:
-        super().__init__(name, mission)
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
         self.run: tuple[Cell, str] | None = None
         self.started_s = 0.0
         self.last_s = 0.0
@@ -175,8 +183,7 @@ class Drive(MissionBehaviour):
         along, across = along_and_across_cm(self.mission, pose, end, direction)
         if along <= self.get(bb.ROLL_CM):
             return self._stop(f"reached {end}")
-        b = self.mission.behaviour
-        if self.get(bb.POSE_SD_CM) > b.relocalise_sd_cm or self.get(bb.LOST_S) > 0.0:
+        if self.get(bb.POSE_SD_CM) > self.port("relocalise_sd_cm") or self.get(bb.LOST_S) > 0.0:
             return self._stop(f"unsure where it is at {self.get(bb.CELL)}: stopping to relocalise")
         off = signed_diff_deg(theta_of(direction) + steer_deg(self.mission, across), pose[2])
         if abs(off) > self.REALIGN_DEG:
@@ -197,20 +204,21 @@ class Drive(MissionBehaviour):
         ticks = self.get(bb.TICKS)
         if ticks != self.last_ticks:
             self.last_ticks, self.last_motion_s = ticks, now
-        elif now - self.last_motion_s >= b.encoder_timeout_s:
+        elif now - self.last_motion_s >= self.port("encoder_timeout_s"):
             return self.fail_with_fault(
                 f"encoders report no motion for {now - self.last_motion_s:.1f} s driving to {end}"
             )
         gain = self.get(bb.DRIVE_GAIN)
         trim = self.get(bb.CURVE_TRIM)
         if now - self.started_s >= self.SPEED_AFTER_S:
-            if b.drive_speed_cm_s is not None:
-                gain = adapt_gain(gain, self.get(bb.SPEED_CM_S), b.drive_speed_cm_s)
+            speed = self.mission.behaviour.drive_speed_cm_s  # robot-wide, as the gain it teaches
+            if speed is not None:
+                gain = adapt_gain(gain, self.get(bb.SPEED_CM_S), speed)
                 self.put(bb.DRIVE_GAIN, gain)
             trim = min(self.MAX_TRIM, max(-self.MAX_TRIM, trim + self.TRIM_PER_DEG_S * off * dt))
             self.put(bb.CURVE_TRIM, trim)
         curve = min(self.MAX_CURVE, max(-self.MAX_CURVE, self.CURVE_PER_DEG * off + trim))
-        self.put(bb.MOTION, Motion("forward", min(1.0, b.forward_pwm * gain), round(curve, 2)))
+        self.put(bb.MOTION, Motion("forward", min(1.0, self.port("pwm") * gain), round(curve, 2)))
         self.feedback_message = f"driving {direction} to {end}: {along:.0f} cm to go, {across:+.0f} cm off the line"
         return Status.RUNNING
 
@@ -220,40 +228,18 @@ class Drive(MissionBehaviour):
         return Status.SUCCESS
 
 
-class AtKeyPoint(MissionBehaviour):
-    """SUCCESS when the robot is in the key point's cell, near its centre, and sure of it: a visit only
-    counts where the robot truly is, so an unsure belief relocalises before it claims one."""
-
-    READS = (bb.CELL, bb.OFFSET_CM, bb.POSE_SD_CM, bb.LOST_S)
-
-    def __init__(self, target: str, mission: Mission) -> None:
-        super().__init__(f"At {target}?", mission)
-        self.cell = mission.keypoints[target]
-
-    def update(self) -> Status:
-        offset = self.get(bb.OFFSET_CM)
-        near = near_centre_cm(self.mission, self.get(bb.POSE_SD_CM))
-        sure = self.get(bb.POSE_SD_CM) <= self.mission.behaviour.relocalise_sd_cm and self.get(bb.LOST_S) == 0.0
-        if self.get(bb.CELL) == self.cell and abs(offset[0]) <= near and abs(offset[1]) <= near and sure:
-            self.feedback_message = f"at {self.cell}"
-            return Status.SUCCESS
-        self.feedback_message = f"not yet at {self.cell}"
-        return Status.FAILURE
-
-
 class MarkVisited(MissionBehaviour):
     """Record the target as visited: append it to ``/mission/visited`` and drop it from the remaining."""
 
     READS = (bb.VISITED, bb.REMAINING, bb.NOW_S, bb.EVENTS)
     WRITES = (bb.VISITED, bb.REMAINING, bb.EVENTS)
-
-    def __init__(self, target: str, mission: Mission) -> None:
-        super().__init__(f"Mark {target} visited", mission)
-        self.target = target
+    PORTS = (KEY_POINT,)
+    NAME = "Mark {kp} visited"
 
     def update(self) -> Status:
-        self.put(bb.VISITED, [*self.get(bb.VISITED), self.target])
-        self.put(bb.REMAINING, [n for n in self.get(bb.REMAINING) if n != self.target])
-        self.put(bb.EVENTS, [*self.get(bb.EVENTS), (self.get(bb.NOW_S), "visited", self.target)])
-        self.feedback_message = f"visited {self.target}"
+        target = self.port("kp")
+        self.put(bb.VISITED, [*self.get(bb.VISITED), target])
+        self.put(bb.REMAINING, [n for n in self.get(bb.REMAINING) if n != target])
+        self.put(bb.EVENTS, [*self.get(bb.EVENTS), (self.get(bb.NOW_S), "visited", target)])
+        self.feedback_message = f"visited {target}"
         return Status.SUCCESS

@@ -11,11 +11,13 @@ silent tick, and after ``range_timeout_s`` plus ``compass_timeout_s`` of silence
 
 from __future__ import annotations
 
+from typing import Any
+
 from py_trees.common import Status
 
 from btnav import blackboard as bb
 from btnav.behaviours.base import MissionBehaviour
-from btnav.formats.mission import Mission
+from btnav.behaviours.ports import tunable
 
 __all__ = ["WatchSensors"]
 
@@ -25,9 +27,11 @@ class WatchSensors(MissionBehaviour):
 
     READS = (bb.RANGE_CM, bb.TICKS, bb.CELL, bb.FAULT, bb.NOW_S, bb.FAILING)
     WRITES = (bb.FAULT,)
+    PORTS = (tunable("range_timeout_s", "range_timeout_s"), tunable("compass_timeout_s", "compass_timeout_s"))
+    NAME = "Watch sensors"
 
-    def __init__(self, mission: Mission, name: str = "Watch sensors") -> None:
-        super().__init__(name, mission)
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
         self.held: float | None = None  # the range reading that has not changed
         self.held_since: tuple[int, int] = (0, 0)  # the wheel ticks when it first read so
         self.silent_since: float | None = None
@@ -38,12 +42,12 @@ class WatchSensors(MissionBehaviour):
         if reading is None or "range" in self.get(bb.FAILING):
             self.silent_since = now if self.silent_since is None else self.silent_since
             silent = now - self.silent_since
-            b = self.mission.behaviour
-            if silent >= b.range_timeout_s + b.compass_timeout_s and not self.get(bb.FAULT):
+            limit = self.port("range_timeout_s")
+            if silent >= limit + self.port("compass_timeout_s") and not self.get(bb.FAULT):
                 fault = f"ultrasonic silent for {silent:.1f} s at {self.get(bb.CELL)} (unplugged, or no 5 V?)"
                 self.put(bb.FAULT, fault)
                 self.feedback_message = fault
-            elif silent >= b.range_timeout_s:
+            elif silent >= limit:
                 self.feedback_message = f"ultrasonic silent for {silent:.1f} s: holding still"
             return Status.SUCCESS
         self.silent_since = None

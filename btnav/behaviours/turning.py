@@ -3,7 +3,7 @@ the TryTurn recoveries (pure: no py_trees, no blackboard).
 
 Real motors and compasses make this harder than "turn until within the band": a motor below its dead
 band does not turn at all, a robot coasts past the band after the stop, and a compass updates only a
-few times a second. So the turn never goes below ``min_turn_pwm``; a turn whose heading has not moved
+few times a second. So the turn never goes below its ``min_pwm``; a turn whose heading has not moved
 for ``STALL_S`` raises its PWM, and fails as STALLED when even that does not move it (a stalled motor, or
 a compass stuck on one value); after stopping inside the band it waits ``SETTLE_S`` and judges the band
 again on a fresh reading; and it halves the PWM after each overshoot, settling after a few swings on
@@ -16,10 +16,30 @@ from enum import Enum
 from typing import NamedTuple
 
 from btnav.angles import signed_diff_deg
-from btnav.formats.mission import BehaviourConfig
+from btnav.behaviours.ports import tunable
 from btnav.motion import STOP, Motion
 
-__all__ = ["TurnState", "TurnStep", "Turner", "adapt_gain"]
+__all__ = ["TURN_PORTS", "TurnParams", "TurnState", "TurnStep", "Turner", "adapt_gain"]
+
+#: The ports of a behaviour that turns in place (AlignHeading, Relocalise, the TryTurn recoveries), as
+#: TurnParams.
+TURN_PORTS = (
+    tunable("tolerance_deg", "heading_tolerance_deg"),
+    tunable("pwm", "turn_pwm"),
+    tunable("min_pwm", "min_turn_pwm"),
+    tunable("compass_timeout_s", "compass_timeout_s"),
+)
+
+
+class TurnParams(NamedTuple):
+    """How a turn is made: the band it ends in, its PWM and the least PWM, and how long the compass may
+    be unreadable (the values of a node's TURN_PORTS)."""
+
+    tolerance_deg: float
+    pwm: float
+    min_pwm: float
+    compass_timeout_s: float
+
 
 #: How far one tick's speed error moves a PWM gain (a tenth: it settles in about ten ticks).
 GAIN_RATE = 0.1
@@ -73,16 +93,14 @@ class Turner:
     SETTLE_AFTER_SWINGS = 3
     SETTLE_MAX_DEG = 15.0
 
-    def __init__(
-        self, config: BehaviourConfig, target_deg: float, gain: float = 1.0, min_pwm: float | None = None
-    ) -> None:
-        """``gain`` scales ``turn_pwm`` (a learned motor gain); ``min_pwm`` is the floor learned so far (the
-        PWM that last got a stalled turn moving), never below ``min_turn_pwm``; :attr:`min_pwm` afterwards
+    def __init__(self, params: TurnParams, target_deg: float, gain: float = 1.0, min_pwm: float | None = None) -> None:
+        """``gain`` scales ``params.pwm`` (a learned motor gain); ``min_pwm`` is the floor learned so far (the
+        PWM that last got a stalled turn moving), never below ``params.min_pwm``; :attr:`min_pwm` afterwards
         says what this turn learned."""
-        self.config = config
+        self.params = params
         self.target_deg = target_deg
-        floor = config.min_turn_pwm if min_pwm is None else max(config.min_turn_pwm, min_pwm)
-        self.pwm = min(1.0, max(config.turn_pwm * gain, floor))
+        floor = params.min_pwm if min_pwm is None else max(params.min_pwm, min_pwm)
+        self.pwm = min(1.0, max(params.pwm * gain, floor))
         self.min_pwm = min(floor, 1.0)
         self.last_error: float | None = None
         self.swings = 0
@@ -97,16 +115,16 @@ class Turner:
     def step(self, heading_deg: float | None, now_s: float, ticks: tuple[int, int] | None = None) -> TurnStep:
         """One tick of the turn; with ``ticks`` (the encoders' counts) a stall is wheels that do not turn,
         which a noisy compass cannot hide, else a heading that does not move."""
-        b = self.config
+        p = self.params
         if heading_deg is None:
             self.unreadable_since = now_s if self.unreadable_since is None else self.unreadable_since
             waited = now_s - self.unreadable_since
             self.still_heading = None
-            state = TurnState.LOST if waited >= b.compass_timeout_s else TurnState.WAITING
+            state = TurnState.LOST if waited >= p.compass_timeout_s else TurnState.WAITING
             return TurnStep(state, STOP, None, waited)
         self.unreadable_since = None
         error = signed_diff_deg(self.target_deg, heading_deg)
-        if abs(error) <= b.heading_tolerance_deg:
+        if abs(error) <= p.tolerance_deg:
             return self._in_band(error, now_s)
         self.settling_since = None
         if self.last_error is not None and abs(error) > self.FAR_DEG and (error > 0) != (self.last_error > 0):

@@ -263,7 +263,11 @@ class ParticleFilter:
         if (
             new_range
             and range_cm is not None
-            and (driven >= f.update_min_cm or turned >= f.update_min_deg or now_s - self._last_range_s >= f.still_update_s)
+            and (
+                driven >= f.update_min_cm
+                or turned >= f.update_min_deg
+                or now_s - self._last_range_s >= f.still_update_s
+            )
         ):
             self._range(range_cm)
             self._last_range_s = now_s

@@ -19,7 +19,7 @@ def motion() -> bb.Motion:
 
 def test_plan_path_writes_the_leg(mission):
     """PlanPath writes the A* leg from the robot's cell to the target, both ends included."""
-    plan = PlanPath("far", mission)
+    plan = PlanPath(mission, kp="far")
     assert tick(plan) == Status.SUCCESS
     assert bb.get(bb.LEG) == [(0, 0), (0, 1), (0, 2), (0, 3), (0, 4), (0, 5)]
     assert bb.get(bb.REMAINING)[0] == "far"
@@ -29,9 +29,9 @@ def test_plan_path_writes_the_leg(mission):
 def test_plan_path_avoids_runtime_blocked_cells(mission):
     """An unexpired run-time blockage is routed around; an expired one is ignored."""
     bb.put(bb.BLOCKED, {(0, 2): 100.0})
-    assert tick(PlanPath("far", mission), now_s=10.0) == Status.SUCCESS
+    assert tick(PlanPath(mission, kp="far"), now_s=10.0) == Status.SUCCESS
     assert (0, 2) not in bb.get(bb.LEG) and len(bb.get(bb.LEG)) == 10
-    assert tick(PlanPath("far", mission), now_s=150.0) == Status.SUCCESS
+    assert tick(PlanPath(mission, kp="far"), now_s=150.0) == Status.SUCCESS
     assert len(bb.get(bb.LEG)) == 6
 
 
@@ -39,7 +39,7 @@ def test_plan_path_fails_naming_an_unreachable_target():
     """A target the static map cuts off fails, naming the target."""
     m = make_mission(["..#.", "..#."], home=(0, 0), shop=(0, 3))
     bb.reset(m)
-    plan = PlanPath("shop", m)
+    plan = PlanPath(m, kp="shop")
     assert tick(plan) == Status.FAILURE
     assert "shop" in plan.feedback_message
 
@@ -128,12 +128,12 @@ def test_drive_stops_for_what_the_map_does_not_explain(mission):
 
 
 def test_drive_stops_to_align_or_relocalise(mission):
-    """Heading 10° off the way back to the line, or a belief spread past relocalise_sd_cm: stop, SUCCESS."""
+    """Heading 30° off the way back to the line, or a belief spread past relocalise_sd_cm: stop, SUCCESS."""
     set_leg((0, 0), (0, 1), (0, 2))
     set_pose(0.0, 0.0, 90.0)
     drive = Drive(mission)
     tick(drive, ticks=(0, 0), range_cm=400.0)
-    set_pose(0.0, 0.3, 100.0)
+    set_pose(0.0, 0.3, 120.0)
     assert tick(drive, ticks=(5, 5)) == Status.SUCCESS and "aligning again" in drive.feedback_message
     drive = Drive(mission)
     tick(drive, ticks=(5, 5))
@@ -172,7 +172,7 @@ def test_drive_holds_its_speed(mission):
 
 def test_at_key_point_needs_the_cell_its_centre_and_certainty(mission):
     """In the key point's cell near its centre and sure of it: SUCCESS; at its edge, or unsure: FAILURE."""
-    at = AtKeyPoint("far", mission)
+    at = AtKeyPoint(mission, kp="far")
     set_pose(0.0, 4.9, 90.0)
     assert tick(at) == Status.SUCCESS
     set_pose(0.0, 4.6, 90.0)  # in (0, 5), 24 cm from its centre

@@ -72,4 +72,3 @@ def test_a_budget_leaves_the_rest_for_later() -> None:
     for _ in range(10):
         _, _, valid = table.expected(x, y, th, budget_rays=100)
     assert valid is None or valid.all()
-

@@ -75,7 +75,7 @@ def test_kinds():
     """Sequences, selectors, decorators and actions are told apart."""
     kinds = {node.name: node_kind(node) for node in tree_of("paper.yaml").iterate()}
     assert kinds["Step"] == "sequence" and kinds["Drive or avoid"] == "selector"
-    assert kinds["Step until arrived"] == "decorator" and kinds["Drive one cell"] == "action"
+    assert kinds["Step until arrived"] == "decorator" and kinds["Drive"] == "action"
     assert kinds["At a?"] == "condition"
 
 
