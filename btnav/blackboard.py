@@ -59,6 +59,8 @@ OFFSET_CM: Key[tuple[float, float]] = Key("/robot/offset_cm")
 OBSTACLE_SEEN: Key[ObstacleSeen | None] = Key("/robot/obstacle_seen")
 POSE: Key[Pose] = Key("/robot/pose")
 POSE_SD_CM: Key[float] = Key("/robot/pose_sd_cm")
+POSE_SD_RC_CM: Key[tuple[float, float]] = Key("/robot/pose_sd_rc_cm")
+SWEPT_AT: Key[Cell | None] = Key("/robot/swept_at")
 POSE_FIT: Key[float] = Key("/robot/pose_fit")
 COMPASS_BIAS_DEG: Key[float] = Key("/robot/compass_bias_deg")
 RANGE_EXPECTED_CM: Key[float] = Key("/robot/range_expected_cm")
@@ -101,6 +103,8 @@ def initial_state(mission: Mission) -> dict[Key[Any], Any]:
         OBSTACLE_SEEN: None,
         POSE: (float(mission.start_cell[0]), float(mission.start_cell[1]), theta_of(mission.start_facing)),
         POSE_SD_CM: 0.0,
+        POSE_SD_RC_CM: (0.0, 0.0),
+        SWEPT_AT: None,
         POSE_FIT: 1.0,
         COMPASS_BIAS_DEG: 0.0,
         RANGE_EXPECTED_CM: math.inf,
@@ -140,6 +144,8 @@ KEYS: tuple[Key[Any], ...] = (
     OBSTACLE_SEEN,
     POSE,
     POSE_SD_CM,
+    POSE_SD_RC_CM,
+    SWEPT_AT,
     POSE_FIT,
     COMPASS_BIAS_DEG,
     RANGE_EXPECTED_CM,

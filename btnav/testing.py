@@ -130,13 +130,23 @@ def set_leg(*cells: Cell) -> None:
     set_pose(float(cells[0][0]), float(cells[0][1]), bb.get(bb.POSE)[2])
 
 
-def set_pose(row: float, col: float, theta_deg: float, sd_cm: float = 2.0, cell_cm: float = 60.0) -> None:
+def set_pose(
+    row: float,
+    col: float,
+    theta_deg: float,
+    sd_cm: float = 2.0,
+    cell_cm: float = 60.0,
+    sd_rc_cm: tuple[float, float] | None = None,
+) -> None:
     """Write the belief as the ``Localise`` behaviour would: the pose (cell (r, c) centred at (r, c)), its
-    spread, and the cell and offset that follow; for behaviour tests that run without the filter."""
+    spread (``sd_rc_cm`` along rows and columns, by default ``sd_cm`` both), and the cell and offset that
+    follow; for behaviour tests that run without the filter."""
     cell = (int(round(row)), int(round(col)))
     size = cell_cm
+    sd_rc = (sd_cm, sd_cm) if sd_rc_cm is None else sd_rc_cm
     bb.put(bb.POSE, (row, col, theta_deg % 360.0))
-    bb.put(bb.POSE_SD_CM, sd_cm)
+    bb.put(bb.POSE_SD_CM, max(sd_rc))
+    bb.put(bb.POSE_SD_RC_CM, sd_rc)
     bb.put(bb.CELL, cell)
     bb.put(bb.OFFSET_CM, ((row - cell[0]) * size, (col - cell[1]) * size))
 

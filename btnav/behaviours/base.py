@@ -19,7 +19,16 @@ from btnav.motion import STOP, Action, Motion
 from btnav.planning.astar import astar
 from btnav.planning.grid import Cell
 
-__all__ = ["ECHO_HOLD_S", "EXPLAINED_MIN", "TURN_READS", "TURN_WRITES", "MissionBehaviour", "near_centre_cm"]
+__all__ = [
+    "CENTRE_SHARE",
+    "ECHO_HOLD_S",
+    "EXPLAINED_MIN",
+    "SURE_SDS",
+    "TURN_READS",
+    "TURN_WRITES",
+    "MissionBehaviour",
+    "surely_in_cell",
+]
 
 T = TypeVar("T")
 
@@ -45,10 +54,19 @@ TURN_READS: tuple[Key[Any], ...] = (
 TURN_WRITES: tuple[Key[Any], ...] = (bb.MOTION, bb.TURN_GAIN, bb.MIN_TURN_PWM)
 
 
-def near_centre_cm(mission: Mission, sd_cm: float) -> float:
-    """How near a cell's centre the belief must be for the robot to be surely in the cell: half a cell less
-    three spreads (and a margin), so that the truth is inside it."""
-    return max(0.5 * mission.cell_size_cm - 3.0 * sd_cm - 3.0, 0.2 * mission.cell_size_cm)
+#: The robot is surely in a cell when its belief lies this many spreads inside it on both axes (2.5: the
+#: truth is outside with a chance under 1 % per axis, if the spread is honest).
+SURE_SDS = 2.5
+#: At a leg's end the robot drives on toward the cell's centre while it is further than this share of a
+#: cell from it on either axis.
+CENTRE_SHARE = 0.2
+
+
+def surely_in_cell(mission: Mission, offset_cm: tuple[float, float], sd_rc_cm: tuple[float, float]) -> bool:
+    """Whether a belief ``offset_cm`` from a cell's centre, spread ``sd_rc_cm`` along rows and columns, puts
+    the robot surely inside that cell: what a visit needs before it is claimed."""
+    half = 0.5 * mission.cell_size_cm
+    return all(abs(o) + SURE_SDS * sd < half for o, sd in zip(offset_cm, sd_rc_cm))
 
 
 class MissionBehaviour(PortsMixin, py_trees.behaviour.Behaviour, register=False):
@@ -181,9 +199,19 @@ class MissionBehaviour(PortsMixin, py_trees.behaviour.Behaviour, register=False)
         run = straight_run(leg, here)
         if run is None or here != leg[-1]:
             return run
-        near = near_centre_cm(self.mission, self.get(bb.POSE_SD_CM))
+        near = CENTRE_SHARE * self.mission.cell_size_cm
         direction = toward_centre(self.mission, self.get(bb.POSE), here, near)
         return None if direction is None else (here, direction)
+
+    def too_wide_across(self, direction: str) -> float | None:
+        """The belief's spread across a run in ``direction`` (cm) when it is wider than the node's
+        ``relocalise_sd_cm`` port, too wide to hold the run's centre line; None when it is narrow enough, or
+        when sweeps here could not narrow it (``/robot/swept_at``: drive on by what the robot has)."""
+        sd_row, sd_col = self.get(bb.POSE_SD_RC_CM)
+        across = sd_col if direction in ("forward", "backward") else sd_row
+        if across <= self.port("relocalise_sd_cm") or self.get(bb.SWEPT_AT) == self.get(bb.CELL):
+            return None
+        return across
 
     def turner_to(self, target_deg: float) -> Turner:
         """A turn toward map angle ``target_deg`` with what the motors have taught so far (gain, floor)."""

@@ -5,8 +5,8 @@ from __future__ import annotations
 from py_trees.common import Status
 
 from btnav import blackboard as bb
-from btnav.behaviours.base import MissionBehaviour, near_centre_cm
-from btnav.behaviours.ports import KEY_POINT, tunable
+from btnav.behaviours.base import MissionBehaviour, surely_in_cell
+from btnav.behaviours.ports import KEY_POINT
 
 __all__ = ["AtKeyPoint", "NoFault"]
 
@@ -27,21 +27,22 @@ class NoFault(MissionBehaviour):
 
 
 class AtKeyPoint(MissionBehaviour):
-    """SUCCESS when the robot is in the key point's cell, near its centre, and sure of it: a visit only
-    counts where the robot truly is, so an unsure belief relocalises before it claims one."""
+    """SUCCESS when the robot is surely in the key point's cell (its belief there, :data:`~btnav.behaviours.base.SURE_SDS` spreads
+    inside the cell on both axes, and the map still fitting the readings); FAILURE otherwise: a visit only
+    counts where the robot truly is, so the step drives on to the centre, or relocalises, before it claims
+    one."""
 
-    READS = (bb.CELL, bb.OFFSET_CM, bb.POSE_SD_CM, bb.LOST_S)
-    PORTS = (KEY_POINT, tunable("relocalise_sd_cm", "relocalise_sd_cm"))
+    READS = (bb.CELL, bb.OFFSET_CM, bb.POSE_SD_RC_CM, bb.LOST_S)
+    PORTS = (KEY_POINT,)
     NAME = "At {kp}?"
 
     def update(self) -> Status:
         kp = self.port("kp")
         here, there = self.get(bb.CELL), self.mission.keypoints[kp]
-        offset, sd = self.get(bb.OFFSET_CM), self.get(bb.POSE_SD_CM)
-        near = near_centre_cm(self.mission, sd)
-        sure = sd <= self.port("relocalise_sd_cm") and self.get(bb.LOST_S) == 0.0
-        if here == there and abs(offset[0]) <= near and abs(offset[1]) <= near and sure:
+        sd_row, sd_col = self.get(bb.POSE_SD_RC_CM)
+        sure = surely_in_cell(self.mission, self.get(bb.OFFSET_CM), (sd_row, sd_col)) and self.get(bb.LOST_S) == 0.0
+        if here == there and sure:
             self.feedback_message = f"at {kp}"
             return Status.SUCCESS
-        self.feedback_message = f"at {here} ± {sd:.0f} cm, not surely at {kp} {there}"
+        self.feedback_message = f"at {here} ± {max(sd_row, sd_col):.0f} cm, not surely at {kp} {there}"
         return Status.FAILURE

@@ -17,12 +17,13 @@ key points.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from py_trees.common import Status
 
 from btnav import blackboard as bb
-from btnav.behaviours.base import TURN_READS, TURN_WRITES, MissionBehaviour
+from btnav.behaviours.base import TURN_READS, TURN_WRITES, MissionBehaviour, surely_in_cell
 from btnav.behaviours.ports import tunable
 from btnav.behaviours.turning import TURN_PORTS, Turner, TurnState
 from btnav.formats.mission import Mission
@@ -36,8 +37,8 @@ LOST_FIT = 0.5
 LOST_S = 1.0
 #: A relocalisation after a kidnap spreads the belief this far around the estimate (cells).
 SPREAD_RADIUS_CELLS = 1.5
-#: Sweeps a relocalisation may take before it gives up.
-MAX_SWEEPS = 3
+#: Sweeps a relocalisation may take before it gives up, by why it sweeps (see :class:`Relocalise`).
+SWEEPS = {"lost": 3, "goal": 2, "across": 1}
 #: The seed of the filter's random numbers: the same frames rebuild the same belief (replay).
 SEED = 0
 #: The measured speed and turn rate are smoothed over about this long.
@@ -84,6 +85,7 @@ class Localise(MissionBehaviour):
     WRITES = (
         bb.POSE,
         bb.POSE_SD_CM,
+        bb.POSE_SD_RC_CM,
         bb.POSE_FIT,
         bb.COMPASS_BIAS_DEG,
         bb.CELL,
@@ -131,6 +133,8 @@ class Localise(MissionBehaviour):
         est = f.estimate()
         self.put(bb.POSE, (est.row, est.col, est.theta_deg))
         self.put(bb.POSE_SD_CM, est.sd_cm)
+        var_row, var_col, _ = est.cov_cm2
+        self.put(bb.POSE_SD_RC_CM, (math.sqrt(max(var_row, 0.0)), math.sqrt(max(var_col, 0.0))))
         self.put(bb.POSE_FIT, est.fit)
         self.put(bb.COMPASS_BIAS_DEG, est.bias_deg)
         cell = est.cell
@@ -197,11 +201,32 @@ class Localise(MissionBehaviour):
 
 
 class Relocalise(MissionBehaviour):
-    """SUCCESS at once when the robot knows where it is; else stop, spread the belief if the map no longer
-    fits, and sweep full turns until the belief is tight again (FAILURE with a reason after MAX_SWEEPS)."""
+    """SUCCESS at once when the robot knows where it is well enough for what comes next; else stop, spread
+    the belief if the map no longer fits, and sweep full turns until it does.
 
-    READS = (bb.POSE_SD_CM, bb.LOST_S, bb.CELL, bb.POSE, bb.EVENTS, bb.RANGE_USED, *TURN_READS)
-    WRITES = (bb.SPREAD_CELLS, bb.FAULT, bb.EVENTS, *TURN_WRITES)
+    Three reasons to sweep, each with its own number of sweeps before it gives up (:data:`SWEEPS`):
+
+    - ``lost``: the map stopped fitting the readings (a kidnap, a push): FAILURE with the reason after
+      the sweeps, as the robot is not where the map says it could be;
+    - ``goal``: at the leg's end, near the centre, but not surely in the cell: FAILURE with the reason
+      after the sweeps, as a visit it cannot be sure of must not be claimed;
+    - ``across``: the spread across the way ahead is too wide to hold the centre line: after the sweeps the
+      robot drives on by what it has (nothing within the sensor's reach to narrow it, and so nothing
+      near to run into), and no more sweeps for that in this cell (``/robot/swept_at``).
+    """
+
+    READS = (
+        bb.POSE_SD_CM,
+        bb.POSE_SD_RC_CM,
+        bb.SWEPT_AT,
+        bb.LOST_S,
+        bb.CELL,
+        bb.LEG,
+        bb.OFFSET_CM,
+        bb.EVENTS,
+        *TURN_READS,
+    )
+    WRITES = (bb.SPREAD_CELLS, bb.FAULT, bb.EVENTS, bb.LEG, bb.SWEPT_AT, *TURN_WRITES)
 
     PORTS = (*TURN_PORTS, tunable("relocalise_sd_cm", "relocalise_sd_cm"))
     NAME = "Relocalise"
@@ -212,16 +237,21 @@ class Relocalise(MissionBehaviour):
         self.turned = 0.0
         self.last_theta: float | None = None
         self.turner: Turner | None = None
-        self.used_at_start = 0
-        self.blind_until = -1  # no relocalising while the sweeps see nothing, until a reading is used
 
-    def needed(self) -> str | None:
-        """Why the robot must find itself again, or None."""
-        sd, limit = self.get(bb.POSE_SD_CM), self.port("relocalise_sd_cm")
+    def needed(self) -> tuple[str, str] | None:
+        """Why the robot must find itself again, as (kind, words), or None."""
         if self.get(bb.LOST_S) >= LOST_S:
-            return "the map stopped fitting the readings"
-        if sd > limit:
-            return f"position known to ± {sd:.0f} cm only"
+            return "lost", "the map stopped fitting the readings"
+        run = self.run_from_here()
+        leg, here = self.get(bb.LEG), self.get(bb.CELL)
+        if run is None:
+            if leg and here == leg[-1] and not surely_in_cell(self.mission, self.get(bb.OFFSET_CM), self.get(bb.POSE_SD_RC_CM)):
+                sd = max(self.get(bb.POSE_SD_RC_CM))
+                return "goal", f"not surely in {here}, the leg's end: ± {sd:.0f} cm"
+            return None
+        across = self.too_wide_across(run[1])
+        if across is not None:
+            return "across", f"± {across:.0f} cm across the way {run[1]}: too wide to hold its centre line"
         return None
 
     def initialise(self) -> None:
@@ -230,27 +260,27 @@ class Relocalise(MissionBehaviour):
 
     def update(self) -> Status:
         if self.turner is None:
-            why = self.needed()
-            if why is not None and self.get(bb.RANGE_USED) <= self.blind_until:
-                why = None  # the last sweep read nothing within reach: sweeping again cannot help
-            if why is None:
+            need = self.needed()
+            if need is None:
                 self.feedback_message = f"position known to ± {self.get(bb.POSE_SD_CM):.0f} cm"
                 return Status.SUCCESS
-            if self.sweeps >= MAX_SWEEPS:
-                return self.fail_with_fault(
-                    f"lost at {self.get(bb.CELL)}: {why} after {self.sweeps} sweeps "
-                    "(the robot is not where the map says it could be)"
-                )
-            if self.get(bb.LOST_S) >= LOST_S:
+            kind, why = need
+            here = self.get(bb.CELL)
+            if self.sweeps >= SWEEPS[kind]:
+                if kind == "across":
+                    self.put(bb.SWEPT_AT, here)
+                    self.feedback_message = f"still {why} after {self.sweeps} sweeps: driving on"
+                    return Status.SUCCESS
+                return self.fail_with_fault(f"{'lost' if kind == 'lost' else 'unsure'} at {here}: {why} after {self.sweeps} sweeps")
+            if kind == "lost":
                 self.put(bb.SPREAD_CELLS, SPREAD_RADIUS_CELLS)
             self.put(bb.EVENTS, [*self.get(bb.EVENTS), (self.get(bb.NOW_S), "relocalise", why)])
             self.sweeps += 1
-            self.used_at_start = self.get(bb.RANGE_USED)
             self.turned = 0.0
             self.last_theta = None
             self.turner = self.turner_to(0.0)
             self.command("stop")
-            self.feedback_message = f"relocalising at {self.get(bb.CELL)}: {why}"
+            self.feedback_message = f"relocalising at {here}: {why}"
             return Status.RUNNING
         theta = self.get(bb.POSE)[2]
         if self.last_theta is not None:
@@ -259,9 +289,6 @@ class Relocalise(MissionBehaviour):
         if self.turned >= 360.0:
             self.turner = None
             self.command("stop")
-            if self.get(bb.RANGE_USED) == self.used_at_start:  # nothing within the sensor's reach
-                self.blind_until = self.used_at_start
-                self.put(bb.EVENTS, [*self.get(bb.EVENTS), (self.get(bb.NOW_S), "blind", str(self.get(bb.CELL)))])
             self.feedback_message = f"swept a full turn at {self.get(bb.CELL)}: ± {self.get(bb.POSE_SD_CM):.0f} cm"
             return Status.RUNNING
         self.turner.target_deg = (theta + 90.0) % 360.0  # always a quarter turn ahead: round it goes

@@ -123,7 +123,8 @@ class Drive(MissionBehaviour):
 
     READS = (
         bb.POSE,
-        bb.POSE_SD_CM,
+        bb.POSE_SD_RC_CM,
+        bb.SWEPT_AT,
         bb.LOST_S,
         bb.CELL,
         bb.LEG,
@@ -183,8 +184,10 @@ class Drive(MissionBehaviour):
         along, across = along_and_across_cm(self.mission, pose, end, direction)
         if along <= self.get(bb.ROLL_CM):
             return self._stop(f"reached {end}")
-        if self.get(bb.POSE_SD_CM) > self.port("relocalise_sd_cm") or self.get(bb.LOST_S) > 0.0:
-            return self._stop(f"unsure where it is at {self.get(bb.CELL)}: stopping to relocalise")
+        if self.get(bb.LOST_S) > 0.0:
+            return self._stop(f"the map stopped fitting at {self.get(bb.CELL)}: stopping to relocalise")
+        if (wide := self.too_wide_across(direction)) is not None:
+            return self._stop(f"± {wide:.0f} cm across the way at {self.get(bb.CELL)}: stopping to relocalise")
         off = signed_diff_deg(theta_of(direction) + steer_deg(self.mission, across), pose[2])
         if abs(off) > self.REALIGN_DEG:
             return self._stop(f"{across:+.0f} cm off the line, heading {off:+.1f}° off: aligning again")

@@ -1,12 +1,12 @@
-"""NoFault and WatchSensors: the conditions that stop a branch, and the sensor watch at the tree's head."""
+"""NoFault, AtKeyPoint and WatchSensors: the conditions that stop a branch, and the sensor watch at the head."""
 
 from __future__ import annotations
 
 from py_trees.common import Status
 
 from btnav import blackboard as bb
-from btnav.behaviours import NoFault, WatchSensors
-from btnav.testing import tick
+from btnav.behaviours import AtKeyPoint, NoFault, WatchSensors
+from btnav.testing import set_pose, tick
 
 
 def test_no_fault_passes_until_a_fault_and_then_says_it(mission):
@@ -37,3 +37,19 @@ def test_a_fixed_range_while_standing_or_readings_that_change_are_fine(mission):
     for k in range(50):
         tick(watch, range_cm=400.0, ticks=(10 * k, 10 * k))
     assert bb.get(bb.FAULT) is None
+
+
+def test_at_key_point_needs_the_robot_surely_in_the_cell(mission):
+    """Near the key point's centre and sure of it: SUCCESS; near its edge for the spread, unsure or lost: FAILURE."""
+    at = AtKeyPoint(mission, kp="far")
+    set_pose(0.0, 4.9, 90.0)
+    assert tick(at) == Status.SUCCESS
+    set_pose(0.0, 4.6, 90.0)  # 24 cm from the centre of (0, 5), half a cell is 30: sure with a 2 cm spread
+    assert tick(at) == Status.SUCCESS
+    set_pose(0.0, 4.6, 90.0, sd_rc_cm=(2.0, 4.0))  # ... not with 4 cm along the columns
+    assert tick(at) == Status.FAILURE and "not surely at far" in at.feedback_message
+    set_pose(0.0, 5.0, 90.0, sd_cm=13.0)
+    assert tick(at) == Status.FAILURE
+    set_pose(0.0, 5.0, 90.0)
+    bb.put(bb.LOST_S, 0.5)  # the map has stopped fitting the readings
+    assert tick(at) == Status.FAILURE

@@ -1,4 +1,4 @@
-"""PlanPath, AlignHeading, Drive, AtKeyPoint: blackboard in, /cmd/motion out, tick by tick."""
+"""PlanPath, AlignHeading, Drive: blackboard in, /cmd/motion out, tick by tick."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import pytest
 from py_trees.common import Status
 
 from btnav import blackboard as bb
-from btnav.behaviours import AlignHeading, AtKeyPoint, Drive, PlanPath
+from btnav.behaviours import AlignHeading, Drive, PlanPath
 from btnav.testing import make_mission, set_leg, set_pose, tick
 
 
@@ -166,16 +166,3 @@ def test_drive_holds_its_speed(mission):
         tick(drive, ticks=(10 + k, 10 + k), now_s=0.55 + 0.05 * k)
     assert bb.get(bb.DRIVE_GAIN) < 1.0
 
-
-# --- AtKeyPoint ----------------------------------------------------------------------------------------
-
-
-def test_at_key_point_needs_the_cell_its_centre_and_certainty(mission):
-    """In the key point's cell near its centre and sure of it: SUCCESS; at its edge, or unsure: FAILURE."""
-    at = AtKeyPoint(mission, kp="far")
-    set_pose(0.0, 4.9, 90.0)
-    assert tick(at) == Status.SUCCESS
-    set_pose(0.0, 4.6, 90.0)  # in (0, 5), 24 cm from its centre
-    assert tick(at) == Status.FAILURE
-    set_pose(0.0, 5.0, 90.0, sd_cm=40.0)
-    assert tick(at) == Status.FAILURE

@@ -177,7 +177,7 @@ def test_visits_follow_the_order_asked(tmp_path, default_xml):
 
 def test_names_fill_in_the_subtree_ports(tmp_path, default_xml):
     """{kp} in a name is the visit's key point; a node without a name gets its own (PlanPath: 'Plan path to a')."""
-    xml = default_xml.replace('<AtKeyPoint kp="{kp}"/>', '<AtKeyPoint name="Arrived at {kp} yet?" kp="{kp}"/>')
+    xml = default_xml.replace("<AtKeyPoint ", '<AtKeyPoint name="Arrived at {kp} yet?" ')
     names = [n.name for n in with_tree(tmp_path, xml).iterate()]
     assert "Arrived at a yet?" in names and "Plan path to a" in names and "Follow leg to home" in names
 

@@ -88,10 +88,14 @@ def test_the_export_of_each_shipped_mission_loads_back(tmp_path, name):
 
 
 @pytest.mark.parametrize(
-    ("name", "scenario"),
-    [("paper.yaml", "noisy.yaml"), ("mall.yaml", "mall-crowd.yaml"), ("restaurant.yaml", "faults.yaml")],
+    ("name", "scenario", "status"),
+    [
+        ("paper.yaml", "noisy.yaml", "success"),
+        ("mall.yaml", "mall-crowd.yaml", "success"),
+        ("restaurant.yaml", "faults.yaml", "failure"),  # its ultrasonic is silent for 5 s: a sensor fault
+    ],
 )
-def test_the_export_runs_to_the_same_report(tmp_path, name, scenario):
+def test_the_export_runs_to_the_same_report(tmp_path, name, scenario, status):
     """On the simulator, a shipped mission run with its exported tree gives the default tree's report."""
     shutil.copytree(MISSIONS, tmp_path, dirs_exist_ok=True)
     (tmp_path / "exported.xml").write_text(exported(tmp_path / name))
@@ -100,7 +104,7 @@ def test_the_export_runs_to_the_same_report(tmp_path, name, scenario):
     world = tmp_path / "scenarios" / scenario
     default = api.run_mission(tmp_path / name, scenario=world, seed=3, trace=tmp_path / "a.jsonl")
     mine = api.run_mission(own, scenario=world, seed=3, trace=tmp_path / "b.jsonl")
-    assert mine.as_json() == default.as_json() and default.status == "success"
+    assert mine.as_json() == default.as_json() and default.status == status
 
 
 @pytest.mark.slow
