@@ -54,9 +54,9 @@ TURN_READS: tuple[Key[Any], ...] = (
 TURN_WRITES: tuple[Key[Any], ...] = (bb.MOTION, bb.TURN_GAIN, bb.MIN_TURN_PWM)
 
 
-#: The robot is surely in a cell when its belief lies this many spreads inside it on both axes (2.5: the
-#: truth is outside with a chance under 1 % per axis, if the spread is honest).
-SURE_SDS = 2.5
+#: The robot is surely in a cell when its belief lies this many spreads inside it on both axes (2: the
+#: truth is outside with a chance of 2 % per axis, if the spread is honest).
+SURE_SDS = 2.0
 #: At a leg's end the robot drives on toward the cell's centre while it is further than this share of a
 #: cell from it on either axis.
 CENTRE_SHARE = 0.2

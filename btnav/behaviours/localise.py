@@ -245,7 +245,11 @@ class Relocalise(MissionBehaviour):
         run = self.run_from_here()
         leg, here = self.get(bb.LEG), self.get(bb.CELL)
         if run is None:
-            if leg and here == leg[-1] and not surely_in_cell(self.mission, self.get(bb.OFFSET_CM), self.get(bb.POSE_SD_RC_CM)):
+            if (
+                leg
+                and here == leg[-1]
+                and not surely_in_cell(self.mission, self.get(bb.OFFSET_CM), self.get(bb.POSE_SD_RC_CM))
+            ):
                 sd = max(self.get(bb.POSE_SD_RC_CM))
                 return "goal", f"not surely in {here}, the leg's end: ± {sd:.0f} cm"
             return None
@@ -271,7 +275,9 @@ class Relocalise(MissionBehaviour):
                     self.put(bb.SWEPT_AT, here)
                     self.feedback_message = f"still {why} after {self.sweeps} sweeps: driving on"
                     return Status.SUCCESS
-                return self.fail_with_fault(f"{'lost' if kind == 'lost' else 'unsure'} at {here}: {why} after {self.sweeps} sweeps")
+                return self.fail_with_fault(
+                    f"{'lost' if kind == 'lost' else 'unsure'} at {here}: {why} after {self.sweeps} sweeps"
+                )
             if kind == "lost":
                 self.put(bb.SPREAD_CELLS, SPREAD_RADIUS_CELLS)
             self.put(bb.EVENTS, [*self.get(bb.EVENTS), (self.get(bb.NOW_S), "relocalise", why)])

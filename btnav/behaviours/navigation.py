@@ -152,9 +152,10 @@ class Drive(MissionBehaviour):
     REALIGN_DEG = 25.0
     #: The speed is judged once the robot has been driving this long (it accelerates before).
     SPEED_AFTER_S = 0.3
-    #: Steering: curve per degree of heading error (a time constant of about 0.4 s at 60 cm/s on a 15 cm
-    #: track), the trim's rate per degree-second, and the largest curve either gives.
+    #: Steering: curve per degree of heading error (a time constant of about 0.4 s at STEER_SPEED_CM_S on a
+    #: 15 cm track; less curve when faster), the trim's rate per degree-second, and the largest curve either gives.
     CURVE_PER_DEG = 0.011
+    STEER_SPEED_CM_S = 60.0
     TRIM_PER_DEG_S = 0.006
     MAX_CURVE = 0.4
     MAX_TRIM = 0.25
@@ -182,7 +183,7 @@ class Drive(MissionBehaviour):
         dt, self.last_s = now - self.last_s, now
         pose = self.get(bb.POSE)
         along, across = along_and_across_cm(self.mission, pose, end, direction)
-        if along <= self.get(bb.ROLL_CM):
+        if along <= self.get(bb.ROLL_CM) + 0.5 * self.get(bb.SPEED_CM_S) * dt:  # nearer than the next tick lands
             return self._stop(f"reached {end}")
         if self.get(bb.LOST_S) > 0.0:
             return self._stop(f"the map stopped fitting at {self.get(bb.CELL)}: stopping to relocalise")
@@ -220,7 +221,10 @@ class Drive(MissionBehaviour):
                 self.put(bb.DRIVE_GAIN, gain)
             trim = min(self.MAX_TRIM, max(-self.MAX_TRIM, trim + self.TRIM_PER_DEG_S * off * dt))
             self.put(bb.CURVE_TRIM, trim)
-        curve = min(self.MAX_CURVE, max(-self.MAX_CURVE, self.CURVE_PER_DEG * off + trim))
+        # The heading turns at speed x curve / track: at any speed the same time constant needs a curve that
+        # falls with the speed (never more than at STEER_SPEED_CM_S, where the steering gain was set).
+        steer = self.CURVE_PER_DEG * off * min(1.0, self.STEER_SPEED_CM_S / max(self.get(bb.SPEED_CM_S), 1.0))
+        curve = min(self.MAX_CURVE, max(-self.MAX_CURVE, steer + trim))
         self.put(bb.MOTION, Motion("forward", min(1.0, self.port("pwm") * gain), round(curve, 2)))
         self.feedback_message = f"driving {direction} to {end}: {along:.0f} cm to go, {across:+.0f} cm off the line"
         return Status.RUNNING

@@ -18,7 +18,7 @@ class MotionNoise:
     track_cm: float = 15.0  #: distance between the wheels (a turn in place of 90 deg rolls each wheel 11.8 cm)
     scale_mean: float = 0.98  #: body travel per wheel travel, the prior mean (slip makes it < 1: 0-4 %)
     scale_sd: float = 0.03  #: its prior spread, for the robot as a whole (learned over the drives)
-    drive_sd: float = 0.04  #: ... and for each drive from a stop (the paper: 47-51.5 cm for 50, +-2.3 %)
+    drive_sd: float = 0.05  #: ... and for each drive from a stop, until drives teach it (paper: 2.3 %, budget: 5 %)
     along_frac: float = 0.03  #: white noise on each tick's distance, as a fraction of it (bounce, missed edges)
     turn_frac: float = 0.04  #: sd of a turn's angle from the encoders, as a fraction of it (slip in turns)
     count_error_rate: float = 0.02  #: share of encoder edges missed or counted twice (no debounce: 0-3 %)

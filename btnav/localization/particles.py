@@ -59,6 +59,11 @@ _POOL = 1 << 16
 _RATE_GAIN = 0.3
 #: The robot-wide scale's spread shrinks by this much with each drive (what the drives teach), to a floor.
 _SCALE_LEARN, _SCALE_SD_FLOOR = 0.8, 0.01
+#: A drive whose scale the readings pinned down (its spread under this share of what it was drawn with)
+#: teaches how much drives differ: its deviation from the robot-wide scale, averaged at this rate ...
+_DRIVE_PINNED, _DRIVE_LEARN = 0.5, 0.2
+#: ... and kept between these spreads (a robot whose drives agree still slips a little; none slips wildly).
+_DRIVE_SD_MIN, _DRIVE_SD_MAX = 0.01, 0.10
 X, Y, PSI, K = range(4)
 
 
@@ -139,6 +144,8 @@ class ParticleFilter:
         self._forward = False
         self._scale = m.scale_mean  # what the drives so far say the robot's scale is
         self._scale_sd = m.scale_sd
+        self._drive_var = m.drive_sd**2  # how much one drive's scale differs from the robot's, learned
+        self._drawn_var = 0.0  # the spread the current drive's scale was drawn with
         self._cached: PoseEstimate | None = None
 
     @property
@@ -218,7 +225,15 @@ class ParticleFilter:
         norm = float(w.sum())
         total = float(w @ (hit + other))
         nearest = float(w @ lo) / norm if norm > 0 else math.inf
+        if self._too_near(range_cm, nearest):
+            return nearest, 0.0
         return nearest, (float(w @ hit) / total if total > 0 else 0.0)
+
+    def _too_near(self, range_cm: float, nearest_cm: float) -> bool:
+        """Whether ``range_cm`` is nearer than the walls the belief puts ahead (``nearest_cm`` on average) by
+        more than the reading's noise and the belief's own spread along the beam can explain: a person or a
+        bag, most likely, which the map does not explain (see :meth:`_range`)."""
+        return range_cm < nearest_cm - 2.0 * (self.beam.spread_cm(range_cm) + self._sd_along_cm())
 
     # -- one tick --------------------------------------------------------------------------------
 
@@ -275,15 +290,23 @@ class ParticleFilter:
             self._normalise()
 
     def _new_drive(self) -> None:
-        """A drive from a stop or a turn: what the last drives taught about the scale, and a fresh draw for
-        this one's own slip (the paper's robot drove 47-51.5 cm for each 50 cm asked)."""
-        m = self.params.motion
+        """A drive from a stop or a turn: what the last drive taught about the scale (the robot's, and how
+        much one drive differs from it), and a fresh draw for this one's own slip (the paper's robot drove
+        47-51.5 cm for each 50 cm asked)."""
         s = self.s
         if not s.shape[1]:
             return
-        self._scale += (1.0 - _SCALE_LEARN) * (float(s[K] @ self.w) - self._scale)
+        k_mean = float(s[K] @ self.w)
+        k_var = float(((s[K] - k_mean) ** 2) @ self.w)
+        if self._drawn_var and k_var < _DRIVE_PINNED * self._drawn_var:
+            # E[(mean - prior)^2] = prior var - posterior var: what the drive says its own spread was
+            seen = (k_mean - self._scale) ** 2 + k_var - self._scale_sd**2
+            self._drive_var += _DRIVE_LEARN * (seen - self._drive_var)
+            self._drive_var = min(max(self._drive_var, _DRIVE_SD_MIN**2), _DRIVE_SD_MAX**2)
+        self._scale += (1.0 - _SCALE_LEARN) * (k_mean - self._scale)
         self._scale_sd = max(_SCALE_SD_FLOOR, _SCALE_LEARN * self._scale_sd)
-        s[K] = self._scale + math.hypot(self._scale_sd, m.drive_sd) * self._normals(1, s.shape[1])[0]
+        self._drawn_var = self._scale_sd**2 + self._drive_var
+        s[K] = self._scale + math.sqrt(self._drawn_var) * self._normals(1, s.shape[1])[0]
         self._cached = None
 
     def _compass(self, heading_deg: float, pwm: float) -> None:
@@ -363,16 +386,29 @@ class ParticleFilter:
         norm = 1.0 / float(w.sum())
         nearest = float(w @ lo) * norm
         self.nearest_last = nearest
-        if range_cm >= nearest - 2.0 * self.beam.spread_cm(range_cm):
-            # How well the reading fits, as a share of a perfect hit; a reading nearer than any wall could be
-            # a person and says nothing about being lost, so it is left out.
-            fit = float(w @ (like / (peak + other))) * norm
-            self.w_slow = fit if self.w_slow == 0.0 else self.w_slow + f.alpha_slow * (fit - self.w_slow)
-            self.w_fast = fit if self.w_fast == 0.0 else self.w_fast + f.alpha_fast * (fit - self.w_fast)
+        self.readings += 1
+        if self._too_near(range_cm, nearest):
+            # Weighed, such a reading pulls the belief (and the heading) to wherever a wall grazes the cone
+            # that near, and the person is then "explained"; so it weighs nothing here, and the behaviours
+            # judge it as an obstacle. A belief spread along the beam (a wall it may be nearer to than it
+            # thinks) still takes it.
+            self.explained_last = 0.0
+            return
+        # How well the reading fits, as a share of a perfect hit.
+        fit = float(w @ (like / (peak + other))) * norm
+        self.w_slow = fit if self.w_slow == 0.0 else self.w_slow + f.alpha_slow * (fit - self.w_slow)
+        self.w_fast = fit if self.w_fast == 0.0 else self.w_fast + f.alpha_fast * (fit - self.w_fast)
         if w is not self.w:  # entries the table could not fill this tick: neither evidence for nor against
             like = np.where(w > 0.0, like, total * norm)
         self.w = self.w * like
-        self.readings += 1
+
+    def _sd_along_cm(self) -> float:
+        """The spread of the believed position along the heading (cm): how unsure the belief is of the range
+        to whatever is ahead."""
+        rad = self.heading.theta * _DEG
+        d = self.s[X] * math.sin(rad) - self.s[Y] * math.cos(rad)
+        mean = float(d @ self.w) / float(self.w.sum())
+        return math.sqrt(max(float(((d - mean) ** 2) @ self.w) / float(self.w.sum()), 0.0))
 
     def _normalise(self) -> None:
         """Weights summing to 1; what they say about the heading errors into the shared heading; resample when

@@ -48,7 +48,7 @@ def test_at_key_point_needs_the_robot_surely_in_the_cell(mission):
     assert tick(at) == Status.SUCCESS
     set_pose(0.0, 4.6, 90.0, sd_rc_cm=(2.0, 4.0))  # ... not with 4 cm along the columns
     assert tick(at) == Status.FAILURE and "not surely at far" in at.feedback_message
-    set_pose(0.0, 5.0, 90.0, sd_cm=13.0)
+    set_pose(0.0, 5.0, 90.0, sd_cm=16.0)
     assert tick(at) == Status.FAILURE
     set_pose(0.0, 5.0, 90.0)
     bb.put(bb.LOST_S, 0.5)  # the map has stopped fitting the readings

@@ -165,4 +165,3 @@ def test_drive_holds_its_speed(mission):
     for k in range(20):
         tick(drive, ticks=(10 + k, 10 + k), now_s=0.55 + 0.05 * k)
     assert bb.get(bb.DRIVE_GAIN) < 1.0
-

@@ -1,7 +1,8 @@
 """A tiny kinematic robot for whole-tree tests: it plays the runner's part, one tick at a time.
 
-It turns 9° per tick at turn_pwm, drives 12 cm per tick at forward_pwm, and its ultrasonic sees the
-nearest wall or scripted obstacle straight ahead (400 cm, its longest distance, when there is none).
+It turns 9° per tick at turn_pwm, drives 12 cm per tick at forward_pwm (or the steps given; a curve
+steers it as it steers gpiozero's Robot), and its ultrasonic sees the
+nearest wall or scripted obstacle in its cone (400 cm, its longest distance, when there is none).
 Nothing here is clever; it only closes the loop.
 """
 
@@ -12,7 +13,8 @@ import math
 from btnav import blackboard as bb
 from btnav.behaviours.background import answer_ready
 from btnav.formats.mission import Mission
-from btnav.planning.grid import CLOCKWISE, DIRECTIONS, Cell
+from btnav.planning.grid import CLOCKWISE, Cell
+from btnav.planning.raycast import cone_distance, cone_offsets
 
 DT_S = 0.1
 #: What it reads with nothing ahead (an HC-SR04's longest distance: no reading at all is a dead sensor).
@@ -20,8 +22,18 @@ NOTHING_CM = 400.0
 
 
 class KinematicRobot:
-    def __init__(self, mission: Mission, obstacles: dict[Cell, tuple[float, float]] | None = None) -> None:
+    def __init__(
+        self,
+        mission: Mission,
+        obstacles: dict[Cell, tuple[float, float]] | None = None,
+        *,
+        turn_step_deg: float = 9.0,
+        step_cm: float = 12.0,
+    ) -> None:
+        """``turn_step_deg`` and ``step_cm``: how far one tick at turn_pwm turns it and at forward_pwm drives it."""
         self.m = mission
+        self.turn_step_deg = turn_step_deg
+        self.step_cm = step_cm
         self.obstacles = obstacles or {}  # cell -> (from_s, to_s)
         r, c = mission.start_cell
         self.y = (r + 0.5) * mission.cell_size_cm
@@ -48,19 +60,13 @@ class KinematicRobot:
         return (a + frac * gap) % 360
 
     def range_cm(self) -> float:
-        """Distance to the first blocked cell straight ahead, when facing within 10° of a map direction."""
-        k = round(self.theta / 90) % 4
-        if abs((self.theta - 90 * k + 180) % 360 - 180) > 10:
-            return NOTHING_CM
-        d_row, d_col = DIRECTIONS[CLOCKWISE[k]]
-        size = self.m.cell_size_cm
-        cell = self.cell()
-        for n in range(1, 8):
-            probe = (cell[0] + n * d_row, cell[1] + n * d_col)
-            if self.blocked(probe):
-                centre_y, centre_x = (probe[0] + 0.5) * size, (probe[1] + 0.5) * size
-                return abs((centre_y - self.y) * d_row + (centre_x - self.x) * d_col) - size / 2
-        return NOTHING_CM
+        """The nearest wall, map edge or scripted obstacle in the ultrasonic's cone (btnav's own cone model,
+        every wall echoing), or NOTHING_CM when there is none within reach."""
+        g = self.m.grid
+        solid = [self.blocked((r, c)) for r in range(g.rows) for c in range(g.cols)]
+        offsets = cone_offsets(self.m.robot.ultrasonic_cone_deg, self.m.cell_size_cm, NOTHING_CM)
+        hit = cone_distance(solid, g.rows, g.cols, self.m.cell_size_cm, self.x, self.y, self.theta, offsets, NOTHING_CM)
+        return min(hit, NOTHING_CM)
 
     def write_sensors(self) -> None:
         bb.put(bb.NOW_S, self.t)
@@ -73,15 +79,22 @@ class KinematicRobot:
         motion: bb.Motion = bb.get(bb.MOTION)
         b = self.m.behaviour
         if motion.action in ("left", "right"):
-            turn = (9.0 if motion.action == "right" else -9.0) * motion.pwm / b.turn_pwm
+            turn = (1.0 if motion.action == "right" else -1.0) * self.turn_step_deg * motion.pwm / b.turn_pwm
             self.theta = (self.theta + turn) % 360
             arc_cm = math.radians(turn) * self.m.robot.track_width_cm / 2  # each wheel's roll
             self.spin += arc_cm / self.m.cell_size_cm * self.m.ticks_per_cell
         elif motion.action == "forward":
-            step = 12.0 * motion.pwm / b.forward_pwm
-            self.y -= step * math.cos(math.radians(self.theta))
-            self.x += step * math.sin(math.radians(self.theta))
+            step = self.step_cm * motion.pwm / b.forward_pwm
+            c = motion.curve  # steering: one wheel slowed by |c| (gpiozero's Robot.forward curve)
+            left, right = (step, step * (1.0 - c)) if c >= 0.0 else (step * (1.0 + c), step)
+            step = 0.5 * (left + right)
+            turn = math.degrees((left - right) / self.m.robot.track_width_cm)
+            mid = math.radians(self.theta + 0.5 * turn)
+            self.y -= step * math.cos(mid)
+            self.x += step * math.sin(mid)
+            self.theta = (self.theta + turn) % 360
             self.ticks += step / self.m.cell_size_cm * self.m.ticks_per_cell
+            self.spin += 0.5 * (left - right) / self.m.cell_size_cm * self.m.ticks_per_cell
             if self.blocked(self.cell()):
                 self.collided = True
         self.t += DT_S

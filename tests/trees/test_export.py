@@ -109,12 +109,15 @@ def test_the_export_runs_to_the_same_report(tmp_path, name, scenario, status):
 
 @pytest.mark.slow
 def test_the_warehouse_export_runs_to_the_same_report_with_replans(tmp_path):
-    """The warehouse in noisy weather (waits and replans on the way): the same report either way."""
+    """The warehouse in noisy weather with pallets in the first aisles (waits and replans on the way): the
+    same report either way."""
     shutil.copytree(MISSIONS, tmp_path, dirs_exist_ok=True)
     (tmp_path / "exported.xml").write_text(exported(tmp_path / "warehouse.yaml"))
     own = tmp_path / "own.yaml"
     own.write_text((tmp_path / "warehouse.yaml").read_text() + "\ntree: exported.xml\n")
-    world = tmp_path / "scenarios" / "noisy.yaml"
+    world = tmp_path / "scenarios" / "pallets.yaml"
+    pallets = "obstacles:\n  - {cell: [61, 10], from_s: 0, to_s: 600}\n  - {cell: [44, 16], from_s: 0, to_s: 600}\n"
+    world.write_text((tmp_path / "scenarios" / "noisy.yaml").read_text() + pallets)
     default = api.run_mission(tmp_path / "warehouse.yaml", scenario=world, seed=1)
     mine = api.run_mission(own, scenario=world, seed=1)
     assert mine.as_json() == default.as_json() and default.replans > 0

@@ -172,27 +172,29 @@ def test_dead_compass_fails_the_mission_with_the_motors_stopped():
 @pytest.mark.parametrize("turn_step_deg", [1.0, 5.0, 10.0, 30.0])
 @pytest.mark.parametrize("ticks_per_tick", [1, 10, 60])
 def test_a_coarse_fake_robot_still_completes_the_mission(turn_step_deg, ticks_per_tick):
-    """A test robot that turns a fixed step and counts fixed ticks, with nothing ever in range, completes the tour."""
+    """A test robot that turns a fixed step and drives a fixed count of encoder ticks per tick completes the tour."""
     from btnav.formats.mission import load_mission
     from tests.helpers import MISSIONS
 
     m = load_mission(MISSIONS / "paper.yaml")
     root = start_tree(m)
-    heading, ticks, spin = m.bearings.of(m.start_facing), 0, 0
-    for i in range(20000):
-        bb.put(bb.NOW_S, i * 0.05)
-        bb.put(bb.HEADING_DEG, heading)
-        bb.put(bb.TICKS, (ticks + spin, ticks - spin))
-        bb.put(bb.RANGE_CM, 400.0)
-        root.tick_once()
-        motion = bb.get(bb.MOTION)
-        if motion.action in ("left", "right"):
-            heading = (heading + (turn_step_deg if motion.action == "right" else -turn_step_deg)) % 360
-            spin += 1 if motion.action == "right" else -1  # the wheels turn opposite ways
-        elif motion.action == "forward":
-            ticks += ticks_per_tick
-        if root.status != Status.RUNNING:
-            break
-    assert root.status == Status.SUCCESS
+    step_cm = ticks_per_tick / m.ticks_per_cell * m.cell_size_cm
+    KinematicRobot(m, turn_step_deg=turn_step_deg, step_cm=step_cm).run(root, max_ticks=20000)
+    assert root.status == Status.SUCCESS, failure_reason(root)
     assert sorted(bb.get(bb.VISITED)) == sorted(m.keypoints) and bb.get(bb.VISITED)[-1] == "home"
     assert bb.get(bb.CELL) == m.start_cell
+
+
+def test_a_robot_whose_ultrasonic_never_sees_the_map_ends_in_a_named_failure():
+    """Nothing ever in range, on a floor whose walls are near: the robot cannot be sure of any key point, so
+    it fails saying so instead of claiming one or sweeping for ever."""
+    from btnav.formats.mission import load_mission
+    from tests.helpers import MISSIONS
+
+    m = load_mission(MISSIONS / "paper.yaml")
+    root = start_tree(m)
+    robot = KinematicRobot(m)
+    robot.range_cm = lambda: 400.0  # type: ignore[method-assign]
+    robot.run(root, max_ticks=20000)
+    assert root.status == Status.FAILURE
+    assert "unsure at" in failure_reason(root) and bb.get(bb.MOTION) == bb.STOP
