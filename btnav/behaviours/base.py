@@ -17,7 +17,7 @@ from btnav.blackboard import Key, ObstacleSeen
 from btnav.formats.mission import Mission
 from btnav.motion import STOP, Action, Motion
 from btnav.planning.astar import astar
-from btnav.planning.grid import Cell
+from btnav.planning.grid import Cell, step, turn
 
 __all__ = [
     "CENTRE_SHARE",
@@ -205,11 +205,17 @@ class MissionBehaviour(PortsMixin, py_trees.behaviour.Behaviour, register=False)
 
     def too_wide_across(self, direction: str) -> float | None:
         """The belief's spread across a run in ``direction`` (cm) when it is wider than the node's
-        ``relocalise_sd_cm`` port, too wide to hold the run's centre line; None when it is narrow enough, or
-        when sweeps here could not narrow it (``/robot/swept_at``: drive on by what the robot has)."""
+        ``relocalise_sd_cm`` port beside a wall, too wide to hold the run's centre line; None when it is
+        narrow enough, when nothing is beside this cell or the next one to run into, or when sweeps here
+        could not narrow it (``/robot/swept_at``: drive on by what the robot has)."""
         sd_row, sd_col = self.get(bb.POSE_SD_RC_CM)
         across = sd_col if direction in ("forward", "backward") else sd_row
-        if across <= self.port("relocalise_sd_cm") or self.get(bb.SWEPT_AT) == self.get(bb.CELL):
+        here = self.get(bb.CELL)
+        if across <= self.port("relocalise_sd_cm") or self.get(bb.SWEPT_AT) == here:
+            return None
+        grid = self.mission.grid
+        beside = [step(c, turn(direction, side)) for c in (here, step(here, direction)) for side in (-1, 1)]
+        if all(grid.in_bounds(c) and grid.is_free(c) for c in beside):
             return None
         return across
 

@@ -27,10 +27,9 @@ class NoFault(MissionBehaviour):
 
 
 class AtKeyPoint(MissionBehaviour):
-    """SUCCESS when the robot is surely in the key point's cell (its belief there, :data:`~btnav.behaviours.base.SURE_SDS` spreads
-    inside the cell on both axes, and the map still fitting the readings); FAILURE otherwise: a visit only
-    counts where the robot truly is, so the step drives on to the centre, or relocalises, before it claims
-    one."""
+    """SUCCESS when the robot is surely in the key point's cell (its belief there, ``SURE_SDS`` spreads inside
+    the cell on both axes, and the map still fitting the readings); FAILURE otherwise: a visit only counts
+    where the robot truly is, so the step drives on to the centre, or relocalises, before it claims one."""
 
     READS = (bb.CELL, bb.OFFSET_CM, bb.POSE_SD_RC_CM, bb.LOST_S)
     PORTS = (KEY_POINT,)

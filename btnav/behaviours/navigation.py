@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from py_trees.common import Status
 
 from btnav import blackboard as bb
 from btnav.angles import signed_diff_deg, theta_of
-from btnav.behaviours.base import TURN_READS, TURN_WRITES, MissionBehaviour
+from btnav.behaviours.base import SURE_SDS, TURN_READS, TURN_WRITES, MissionBehaviour
 from btnav.behaviours.geometry import (
     active_blocked,
     along_and_across_cm,
@@ -17,11 +18,12 @@ from btnav.behaviours.geometry import (
 )
 from btnav.behaviours.ports import KEY_POINT, tunable
 from btnav.behaviours.turning import TURN_PORTS, Turner, adapt_gain
+from btnav.localization.params import MotionNoise
 from btnav.motion import Motion
 from btnav.planning.astar import astar
 from btnav.planning.grid import Cell, step
 
-__all__ = ["AlignHeading", "Drive", "MarkVisited", "PlanPath"]
+__all__ = ["AlignHeading", "Drive", "MarkVisited", "PlanPath", "approach_drives"]
 
 
 class PlanPath(MissionBehaviour):
@@ -110,6 +112,27 @@ class AlignHeading(MissionBehaviour):
             self.note_obstacle(direction, now)
 
 
+#: How much one drive from a stop may differ from the robot's usual distance per encoder count (the
+#: filter's prior: the pessimistic end of what robots do), and the share of the along-track certainty a
+#: key point needs that the approach may spend.
+DRIVE_SD = MotionNoise().drive_sd
+APPROACH_SHARE = 0.7
+
+
+def approach_drives(cells: int, cell_cm: float, sd_along_cm: float) -> int:
+    """How many drives from a stop the last ``cells`` of a leg take, the robot's position known to
+    ``sd_along_cm`` along them now, for it to arrive surely in the last cell (SURE_SDS spreads inside it).
+
+    Each drive slips its own way (``DRIVE_SD`` of its length), so ``n`` equal drives add ``1 / n`` of the
+    variance one drive of the whole length would: a robot that cannot see along an aisle still knows
+    where it stops in it.
+    """
+    budget = APPROACH_SHARE * (0.5 * cell_cm / SURE_SDS) ** 2 - sd_along_cm**2
+    if budget <= 0.0:
+        return cells
+    return min(cells, max(1, math.ceil((cells * cell_cm * DRIVE_SD) ** 2 / budget)))
+
+
 class Drive(MissionBehaviour):
     """Forward along the leg's straight run to the centre of its last cell, without stopping at the cells
     between, steered back onto the run's centre line; SUCCESS there, or stopped early when the heading is
@@ -169,7 +192,7 @@ class Drive(MissionBehaviour):
         self.last_motion_s = 0.0
 
     def initialise(self) -> None:
-        self.run = self.run_from_here()
+        self.run = self._approach(self.run_from_here())
         self.started_s = self.last_motion_s = self.last_s = self.get(bb.NOW_S)
         self.last_ticks = self.get(bb.TICKS)
 
@@ -228,6 +251,22 @@ class Drive(MissionBehaviour):
         self.put(bb.MOTION, Motion("forward", min(1.0, self.port("pwm") * gain), round(curve, 2)))
         self.feedback_message = f"driving {direction} to {end}: {along:.0f} cm to go, {across:+.0f} cm off the line"
         return Status.RUNNING
+
+    def _approach(self, run: tuple[Cell, str] | None) -> tuple[Cell, str] | None:
+        """The run to drive now: the whole of ``run``, or when it ends at the leg's end, its first part of
+        :func:`approach_drives` equal drives (the robot must arrive sure of the cell to claim it)."""
+        leg, here = self.get(bb.LEG), self.get(bb.CELL)
+        if run is None or not leg or run[0] != leg[-1] or run[0] == here:
+            return run
+        end, direction = run
+        cells = abs(end[0] - here[0]) + abs(end[1] - here[1])
+        sd_row, sd_col = self.get(bb.POSE_SD_RC_CM)
+        along = sd_row if direction in ("forward", "backward") else sd_col
+        first = -(-cells // approach_drives(cells, self.mission.cell_size_cm, along))
+        ahead = here
+        for _ in range(first):
+            ahead = step(ahead, direction)
+        return ahead, direction
 
     def _stop(self, why: str) -> Status:
         self.command("stop")

@@ -122,10 +122,10 @@ class BehaviourConfig:
         exclusive_minimum=0,
     )
     relocalise_sd_cm: float = spec(
-        10.0,
-        doc="when the position estimate spreads wider than this across the way ahead (too wide to hold the "
-        "centre line), or the map stops fitting the readings, the robot stops and sweeps a full turn to find "
-        "itself again",
+        12.0,
+        doc="when the position estimate spreads wider than this across the way ahead beside a wall (too wide "
+        "to hold the centre line: 2.5 spreads are half a 2 ft cell), or the map stops fitting the readings, "
+        "the robot stops and sweeps a full turn to find itself again",
         exclusive_minimum=0,
     )
     encoder_timeout_s: float = spec(

@@ -57,11 +57,11 @@ _EDGE_CM = 1e-3
 _POOL = 1 << 16
 #: How quickly the smoothed turn rate (for the compass's lag) follows the wheels, per tick.
 _RATE_GAIN = 0.3
-#: The robot-wide scale's spread shrinks by this much with each drive (what the drives teach), to a floor.
-_SCALE_LEARN, _SCALE_SD_FLOOR = 0.8, 0.01
+#: The robot-wide scale's spread never falls below this (what the drives teach it is never exact).
+_SCALE_SD_FLOOR = 0.01
 #: A drive whose scale the readings pinned down (its spread under this share of what it was drawn with)
 #: teaches how much drives differ: its deviation from the robot-wide scale, averaged at this rate ...
-_DRIVE_PINNED, _DRIVE_LEARN = 0.5, 0.2
+_DRIVE_PINNED, _DRIVE_LEARN = 0.5, 0.3
 #: ... and kept between these spreads (a robot whose drives agree still slips a little; none slips wildly).
 _DRIVE_SD_MIN, _DRIVE_SD_MAX = 0.01, 0.10
 X, Y, PSI, K = range(4)
@@ -299,12 +299,15 @@ class ParticleFilter:
         k_mean = float(s[K] @ self.w)
         k_var = float(((s[K] - k_mean) ** 2) @ self.w)
         if self._drawn_var and k_var < _DRIVE_PINNED * self._drawn_var:
-            # E[(mean - prior)^2] = prior var - posterior var: what the drive says its own spread was
-            seen = (k_mean - self._scale) ** 2 + k_var - self._scale_sd**2
+            # The drive's scale is the robot's plus its own slip: a Kalman step for the robot's, then
+            # E[(mean - prior)^2] = prior var - posterior var says what the drive's own spread was.
+            scale_var = self._scale_sd**2
+            gain = scale_var / (scale_var + self._drive_var + k_var)
+            seen = (k_mean - self._scale) ** 2 + k_var - scale_var
+            self._scale += gain * (k_mean - self._scale)
+            self._scale_sd = max(_SCALE_SD_FLOOR, math.sqrt((1.0 - gain) * scale_var))
             self._drive_var += _DRIVE_LEARN * (seen - self._drive_var)
             self._drive_var = min(max(self._drive_var, _DRIVE_SD_MIN**2), _DRIVE_SD_MAX**2)
-        self._scale += (1.0 - _SCALE_LEARN) * (k_mean - self._scale)
-        self._scale_sd = max(_SCALE_SD_FLOOR, _SCALE_LEARN * self._scale_sd)
         self._drawn_var = self._scale_sd**2 + self._drive_var
         s[K] = self._scale + math.sqrt(self._drawn_var) * self._normals(1, s.shape[1])[0]
         self._cached = None
