@@ -173,8 +173,18 @@ def _estimate(mission: Mission, route: Any) -> dict[str, Any]:
     forward = mission.robot.speed_cm_s * mission.behaviour.forward_pwm
     turn = mission.robot.turn_rate_deg_s * mission.behaviour.turn_pwm
     paths = (leg.path for leg in route.legs)
-    # A step starts on one tick and is judged done on the next: two ticks a cell and a turn.
-    found = estimate(paths, mission.start_facing, mission.cell_size_cm, forward, turn, 2 / RUN_HZ, Turner.SETTLE_S)
+    # A step starts on one tick and is judged done on the next: two ticks a run and a turn.
+    b = mission.behaviour
+    found = estimate(
+        paths,
+        mission.start_facing,
+        mission.cell_size_cm,
+        forward,
+        turn,
+        2 / RUN_HZ,
+        Turner.SETTLE_S,
+        b.heading_tolerance_deg,
+    )
     return {
         "seconds": round(found.seconds, 1),
         "cells": found.cells,

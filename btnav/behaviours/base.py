@@ -34,8 +34,10 @@ T = TypeVar("T")
 
 #: A missed echo this soon after an obstacle was seen on the same step is a dropout, not a clear way.
 ECHO_HOLD_S = 0.5
-#: The turn rate is judged only this far from the target (nearer, the turn slows down on purpose).
+#: The turn rate is judged only this far from the target (nearer, the turn slows down on purpose), and
+#: only once the turn has gone on this long (the measured rate, smoothed over a quarter second, lags it).
 SPEED_JUDGED_DEG = 30.0
+RATE_SETTLED_S = 0.5
 #: A reading the static map explains with at least this probability (given the belief) is a wall where
 #: the map has one, a position fix; below it, something the map does not have is in the way.
 EXPLAINED_MIN = 0.5
@@ -241,6 +243,8 @@ class MissionBehaviour(PortsMixin, py_trees.behaviour.Behaviour, register=False)
             and abs(turned.error_deg) > SPEED_JUDGED_DEG
             and turner.swings == 0
             and turner.boosts == 0
+            and turner.turning_since is not None
+            and self.get(bb.NOW_S) - turner.turning_since >= RATE_SETTLED_S
         ):
             gain = adapt_gain(self.get(bb.TURN_GAIN), self.get(bb.TURN_RATE_DEG_S), target)
             self.put(bb.TURN_GAIN, gain)

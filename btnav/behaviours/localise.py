@@ -41,6 +41,9 @@ SPREAD_RADIUS_CELLS = 1.5
 SWEEPS = {"lost": 3, "goal": 2, "across": 1}
 #: The seed of the filter's random numbers: the same frames rebuild the same belief (replay).
 SEED = 0
+#: The believed cell changes once the estimate is this far past its edge: a belief that hovers on a
+#: boundary does not flicker between two cells.
+CELL_HYSTERESIS_CM = 2.0
 #: The measured speed and turn rate are smoothed over about this long.
 SPEED_S = 0.25
 #: How far one stop's roll-on moves the learned roll-on (a running average over a few stops).
@@ -137,11 +140,12 @@ class Localise(MissionBehaviour):
         self.put(bb.POSE_SD_RC_CM, (math.sqrt(max(var_row, 0.0)), math.sqrt(max(var_col, 0.0))))
         self.put(bb.POSE_FIT, est.fit)
         self.put(bb.COMPASS_BIAS_DEG, est.bias_deg)
-        cell = est.cell
-        if self.mission.grid.in_bounds(cell) and self.mission.grid.is_free(cell):
-            self.put(bb.CELL, cell)  # (an estimate in a wall keeps the last free cell)
-        r, c = self.get(bb.CELL)
+        cell, (r, c) = est.cell, self.get(bb.CELL)
         size = self.mission.cell_size_cm
+        beyond = max(abs(est.row - r), abs(est.col - c)) - 0.5  # cells past the edge of the believed cell
+        if cell != (r, c) and beyond * size > CELL_HYSTERESIS_CM and self.mission.grid.is_free(cell):
+            self.put(bb.CELL, cell)  # (an estimate in a wall keeps the last free cell)
+            r, c = cell
         self.put(bb.OFFSET_CM, ((est.row - r) * size, (est.col - c) * size))
         self._ahead(f, reading)
         self.put(bb.RANGE_USED, f.readings)

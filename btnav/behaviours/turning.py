@@ -111,6 +111,7 @@ class Turner:
         self.still_heading: float | None = None  # the heading when it last moved, while turning
         self.still_ticks: tuple[int, int] | None = None  # the encoder counts when they last moved
         self.still_since = 0.0
+        self.turning_since: float | None = None  # when this turn last started moving toward its target
 
     def step(self, heading_deg: float | None, now_s: float, ticks: tuple[int, int] | None = None) -> TurnStep:
         """One tick of the turn; with ``ticks`` (the encoders' counts) a stall is wheels that do not turn,
@@ -138,6 +139,8 @@ class Turner:
         self.last_error = error
         if self._stalled(heading_deg, now_s, ticks):
             return TurnStep(TurnState.STALLED, STOP, error)
+        if self.turning_since is None:
+            self.turning_since = now_s
         return TurnStep(TurnState.TURNING, Motion("right" if error > 0 else "left", self.pwm), error)
 
     def _in_band(self, error: float, now_s: float) -> TurnStep:

@@ -7,6 +7,7 @@ from py_trees.common import Status
 
 from btnav import blackboard as bb
 from btnav.behaviours import AlignHeading, Drive, PlanPath
+from btnav.behaviours.navigation import approach_drives
 from btnav.testing import make_mission, set_leg, set_pose, tick
 
 
@@ -104,8 +105,9 @@ def drive_along(drive: Drive, cols: list[float], **sensors: object) -> list[Stat
 
 
 def test_drive_runs_the_straight_part_of_the_leg_without_stopping(mission):
-    """Forward from (0, 0) through (0, 1)... to the centre of (0, 5), with no stop at the boundaries."""
-    set_leg((0, 0), (0, 1), (0, 2), (0, 3), (0, 4), (0, 5))
+    """Forward from (0, 0) through (0, 1)... to the centre of (0, 5), where the leg turns, with no stop at the
+    boundaries."""
+    set_leg((0, 0), (0, 1), (0, 2), (0, 3), (0, 4), (0, 5), (1, 5))
     drive = Drive(mission)
     statuses = drive_along(drive, [0.0, 0.6, 1.2, 2.5, 3.5, 4.6, 4.95], range_cm=400.0)
     assert statuses[:-1] == [Status.RUNNING] * 6
@@ -165,3 +167,16 @@ def test_drive_holds_its_speed(mission):
     for k in range(20):
         tick(drive, ticks=(10 + k, 10 + k), now_s=0.55 + 0.05 * k)
     assert bb.get(bb.DRIVE_GAIN) < 1.0
+
+
+def test_the_last_run_into_the_leg_end_is_split_when_one_drive_would_leave_the_robot_unsure(mission):
+    """Five cells to the key point, known to 2 cm: two drives (one of 300 cm slips ± 15 cm, too much to claim
+    the cell); known to 12 cm already: a drive a cell; one cell to go: one drive."""
+    assert approach_drives(5, 60.0, 2.0) == 2
+    assert approach_drives(5, 60.0, 12.0) == 5
+    assert approach_drives(1, 60.0, 2.0) == 1
+    set_leg((0, 0), (0, 1), (0, 2), (0, 3), (0, 4), (0, 5))
+    set_pose(0.0, 0.0, 90.0)
+    drive = Drive(mission)
+    tick(drive, ticks=(0, 0), range_cm=400.0)
+    assert "to (0, 3)" in drive.feedback_message

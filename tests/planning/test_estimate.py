@@ -19,22 +19,24 @@ def test_quarter_turns_count_the_shortest_way_round():
     assert quarter_turns([((0, 0), (0, 1), (1, 1)), ((1, 1), (0, 1))], "right") == 3  # right, back, up
 
 
-def test_estimate_adds_cells_turns_steps_and_settling():
-    """Two cells of 60 cm at 60 cm/s and a quarter turn at 45 deg/s, 0.1 s a step and 0.1 s to settle: 4.4 s."""
-    found = estimate([((0, 0), (0, 1), (0, 2))], "forward", 60.0, 60.0, 45.0, step_s=0.1, settle_s=0.1)
+def test_estimate_adds_cells_turns_runs_and_settling():
+    """Two cells of 60 cm at 60 cm/s in one run, a quarter turn at 45 deg/s stopping 9 deg short in the band,
+    0.1 s a step and 0.1 s to settle: 2 s + 0.1 s + (1.8 s + 0.2 s)."""
+    found = estimate([((0, 0), (0, 1), (0, 2))], "forward", 60.0, 60.0, 45.0, step_s=0.1, settle_s=0.1, tolerance_deg=9)
     assert (found.cells, found.quarter_turns) == (2, 1)
-    assert found.seconds == pytest.approx(2 * 1.1 + 2.2)
+    assert found.seconds == pytest.approx(2.0 + 0.1 + 1.8 + 0.2)
 
 
 @pytest.mark.parametrize("name", ["paper.yaml", "mall.yaml", "restaurant.yaml"])
 def test_estimate_matches_the_simulator(name, capsys):
-    """Without a scenario the simulated run takes within 2 % of the estimate that `check` prints."""
+    """Without a scenario the simulated run takes within 10 % of the estimate that `check` prints (the approach
+    to a key point may take extra stops, a sweep may come on top)."""
     main(["check", str(MISSIONS / name), "--json"])
     estimated = json.loads(capsys.readouterr().out)["estimate"]["seconds"]
     main(["run", str(MISSIONS / name), "--json"])
     run = json.loads(capsys.readouterr().out)
     assert run["status"] == "success"
-    assert run["time_s"] == pytest.approx(estimated, rel=0.02)
+    assert run["time_s"] == pytest.approx(estimated, rel=0.1)
 
 
 def test_check_and_plan_warn_when_over_the_timeout(tmp_path, capsys):

@@ -145,9 +145,9 @@ def test_replay_rebuilds_the_recorded_moment(tmp_path):
 #: Robots the engine does not cope with yet (issue 13); strict, so the day they succeed this list shrinks.
 NOT_YET = {
     "budget-robot.yaml": "issue 13: the budget robot collides on the mall",
-    # seeds 0-13: 2 true successes on main before replans ran off the tick, 2 after (other seeds)
-    "paper-robot.yaml": "issue 13: dead reckoning on the paper robot truly misses key points on the mall",
 }
+#: Scenarios whose sensors fail on purpose: the mission ends in a fault naming the sensor, never a collision.
+FAULTED = {"faults.yaml": "ultrasonic silent"}  # its ultrasonic is silent for 5 s
 
 
 @pytest.mark.parametrize(
@@ -159,10 +159,14 @@ NOT_YET = {
     ids=lambda p: p.name,
 )
 def test_mall_scenarios_succeed(scenario):
-    """The shipped mall scenarios all end home without a collision, truly (the simulator judges)."""
+    """The shipped mall scenarios all end home without a collision, truly (the simulator judges), but those
+    whose sensors fail on purpose, which end in a fault naming the sensor."""
     out = btnav("run", "missions/mall.yaml", "--scenario", str(scenario), "--json")
     data = json.loads(out.stdout)
-    assert out.returncode == 0, data["reason"]
+    if scenario.name in FAULTED:
+        assert out.returncode == 1 and FAULTED[scenario.name] in data["reason"]
+    else:
+        assert out.returncode == 0, data["reason"]
     assert data["collisions"] == 0
 
 
@@ -234,7 +238,7 @@ def test_dead_ultrasonic_fails_the_mission_with_a_reason(write_mission):
     """An ultrasonic whose driver keeps failing ends the mission with that reason, motors stopped."""
     path = write_mission(CORRIDOR)
     _, result = run(path, "faults:\n  - {sensor: range, kind: error, from_s: 1}\n")
-    assert result.status == "failure" and "ultrasonic failing" in result.reason and result.collisions == 0
+    assert result.status == "failure" and "ultrasonic silent" in result.reason and result.collisions == 0
 
 
 def test_replans_off_the_tick_keep_the_trace_deterministic_and_replay(tmp_path):

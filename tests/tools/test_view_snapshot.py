@@ -107,19 +107,17 @@ def test_tip_is_the_deepest_running_node(crowd_snapshots):
 
 def test_compass_target_while_aligning(crowd_snapshots):
     """While a step runs the dial has a target bearing and the mission's tolerance."""
-    steps = [s for s in crowd_snapshots if s["tip"] and s["tip"]["name"] in ("Align heading", "Drive one cell")]
+    steps = [s for s in crowd_snapshots if s["tip"] and s["tip"]["name"] in ("Align heading", "Drive")]
     assert steps and all(s["compass"]["target_deg"] is not None for s in steps)
     assert all(s["compass"]["tolerance_deg"] == 2.0 for s in steps)
 
 
-def test_believed_pose_from_the_cell_and_the_offset():
-    """Without a localiser the pose is the cell plus the odometry offset, the heading as a map angle."""
-    mission = load_mission(MISSIONS / "paper.yaml")  # forward is bearing 12, right 101.5
+def test_believed_pose_is_the_localisers():
+    """The view shows the localiser's pose (/robot/pose: row and column in cells, map angle), whatever the cell."""
+    mission = load_mission(MISSIONS / "paper.yaml")
     bb.reset(mission)
+    bb.put(bb.POSE, (9.0, 0.5, 92.5))
     bb.put(bb.CELL, (9, 0))
-    bb.put(bb.OFFSET_CM, (0.0, 30.48))  # half a cell to the right
-    bb.put(bb.FACING, "right")
-    bb.put(bb.HEADING_DEG, 104.0)
     cap = capture(TreeShape.of(create_mission_tree(mission)), 1, 0.05, None)
     assert believed_pose(mission, cap) == pytest.approx((9.0, 0.5, 92.5))
 
