@@ -116,7 +116,7 @@ def test_the_warehouse_export_runs_to_the_same_report_with_replans(tmp_path):
     own = tmp_path / "own.yaml"
     own.write_text((tmp_path / "warehouse.yaml").read_text() + "\ntree: exported.xml\n")
     world = tmp_path / "scenarios" / "pallets.yaml"
-    pallets = "obstacles:\n  - {cell: [61, 10], from_s: 0, to_s: 600}\n  - {cell: [44, 16], from_s: 0, to_s: 600}\n"
+    pallets = "obstacles:\n  - {cell: [61, 6], from_s: 0, to_s: 600}\n  - {cell: [44, 16], from_s: 0, to_s: 600}\n"
     world.write_text((tmp_path / "scenarios" / "noisy.yaml").read_text() + pallets)
     default = api.run_mission(tmp_path / "warehouse.yaml", scenario=world, seed=1)
     mine = api.run_mission(own, scenario=world, seed=1)
