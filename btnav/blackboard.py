@@ -9,11 +9,13 @@ who writes what.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Generic, TypeVar, cast
 
 import py_trees
 
+from btnav.angles import theta_of
 from btnav.motion import STOP, Motion
 from btnav.planning.grid import Cell
 
@@ -30,6 +32,8 @@ T_co = TypeVar("T_co", covariant=True)
 
 #: ``(cell, direction, first_s, last_s)`` of the obstacle last seen ahead.
 ObstacleSeen = tuple[Cell, str, float, float]
+#: ``(row, col, theta_deg)``: cell (r, c) is centred at (r, c); theta 0 = map-forward, clockwise.
+Pose = tuple[float, float, float]
 #: ``(time_s, kind, detail)`` of a wait, blockage, replan, visit or fault.
 Event = tuple[float, str, str]
 
@@ -53,6 +57,24 @@ CELL: Key[Cell] = Key("/robot/cell")
 FACING: Key[str] = Key("/robot/facing")
 OFFSET_CM: Key[tuple[float, float]] = Key("/robot/offset_cm")
 OBSTACLE_SEEN: Key[ObstacleSeen | None] = Key("/robot/obstacle_seen")
+POSE: Key[Pose] = Key("/robot/pose")
+POSE_SD_CM: Key[float] = Key("/robot/pose_sd_cm")
+POSE_SD_RC_CM: Key[tuple[float, float]] = Key("/robot/pose_sd_rc_cm")
+SWEPT_AT: Key[Cell | None] = Key("/robot/swept_at")
+POSE_FIT: Key[float] = Key("/robot/pose_fit")
+COMPASS_BIAS_DEG: Key[float] = Key("/robot/compass_bias_deg")
+RANGE_EXPECTED_CM: Key[float] = Key("/robot/range_expected_cm")
+RANGE_EXPLAINED: Key[float] = Key("/robot/range_explained")
+SPREAD_CELLS: Key[float | None] = Key("/robot/spread_cells")
+LOST_S: Key[float] = Key("/robot/lost_s")
+RANGE_USED: Key[int] = Key("/robot/range_used")
+SPEED_CM_S: Key[float] = Key("/robot/speed_cm_s")
+TURN_RATE_DEG_S: Key[float] = Key("/robot/turn_rate_deg_s")
+DRIVE_GAIN: Key[float] = Key("/robot/drive_gain")
+CURVE_TRIM: Key[float] = Key("/robot/curve_trim")
+ROLL_CM: Key[float] = Key("/robot/roll_cm")
+TURN_GAIN: Key[float] = Key("/robot/turn_gain")
+MIN_TURN_PWM: Key[float] = Key("/robot/min_turn_pwm")
 REMAINING: Key[list[str]] = Key("/mission/remaining")
 VISITED: Key[list[str]] = Key("/mission/visited")
 LEG: Key[list[Cell]] = Key("/mission/leg")
@@ -79,6 +101,24 @@ def initial_state(mission: Mission) -> dict[Key[Any], Any]:
         FACING: mission.start_facing,
         OFFSET_CM: (0.0, 0.0),
         OBSTACLE_SEEN: None,
+        POSE: (float(mission.start_cell[0]), float(mission.start_cell[1]), theta_of(mission.start_facing)),
+        POSE_SD_CM: 0.0,
+        POSE_SD_RC_CM: (0.0, 0.0),
+        SWEPT_AT: None,
+        POSE_FIT: 1.0,
+        COMPASS_BIAS_DEG: 0.0,
+        RANGE_EXPECTED_CM: math.inf,
+        RANGE_EXPLAINED: 1.0,
+        SPREAD_CELLS: None,
+        LOST_S: 0.0,
+        RANGE_USED: 0,
+        SPEED_CM_S: 0.0,
+        TURN_RATE_DEG_S: 0.0,
+        DRIVE_GAIN: 1.0,
+        CURVE_TRIM: 0.0,
+        ROLL_CM: 0.0,
+        TURN_GAIN: 1.0,
+        MIN_TURN_PWM: mission.behaviour.min_turn_pwm,
         REMAINING: [],
         VISITED: [],
         LEG: [],
@@ -102,6 +142,24 @@ KEYS: tuple[Key[Any], ...] = (
     FACING,
     OFFSET_CM,
     OBSTACLE_SEEN,
+    POSE,
+    POSE_SD_CM,
+    POSE_SD_RC_CM,
+    SWEPT_AT,
+    POSE_FIT,
+    COMPASS_BIAS_DEG,
+    RANGE_EXPECTED_CM,
+    RANGE_EXPLAINED,
+    SPREAD_CELLS,
+    LOST_S,
+    RANGE_USED,
+    SPEED_CM_S,
+    TURN_RATE_DEG_S,
+    DRIVE_GAIN,
+    CURVE_TRIM,
+    ROLL_CM,
+    TURN_GAIN,
+    MIN_TURN_PWM,
     REMAINING,
     VISITED,
     LEG,
@@ -129,6 +187,7 @@ def restore(mission: Mission, state: MissionState) -> None:
         (REMAINING, list(state.remaining)),
         (CELL, state.cell),
         (FACING, state.facing),
+        (POSE, (float(state.cell[0]), float(state.cell[1]), theta_of(state.facing))),
         (BLOCKED, dict(state.blocked)),
         (NOW_S, state.elapsed_s),
     ):

@@ -10,19 +10,65 @@ from py_trees.common import Access, Status
 from py_trees.ports import CONST_PREFIX, PortInformation, PortsMixin, decode_const_value
 
 from btnav import blackboard as bb
-from btnav.behaviours.geometry import STATIC_MATCH_CM, is_blocked, static_range_cm
+from btnav.behaviours.geometry import is_blocked, straight_run, toward_centre
 from btnav.behaviours.ports import Port, PortValueError
-from btnav.behaviours.turning import TURN_PORTS, TurnParams, TurnState, TurnStep
+from btnav.behaviours.turning import TURN_PORTS, Turner, TurnParams, TurnState, TurnStep, adapt_gain
 from btnav.blackboard import Key, ObstacleSeen
 from btnav.formats.mission import Mission
 from btnav.motion import STOP, Action, Motion
+from btnav.planning.astar import astar
+from btnav.planning.grid import Cell, step, turn
 
-__all__ = ["ECHO_HOLD_S", "MissionBehaviour"]
+__all__ = [
+    "CENTRE_SHARE",
+    "ECHO_HOLD_S",
+    "EXPLAINED_MIN",
+    "SURE_SDS",
+    "TURN_READS",
+    "TURN_WRITES",
+    "MissionBehaviour",
+    "surely_in_cell",
+]
 
 T = TypeVar("T")
 
 #: A missed echo this soon after an obstacle was seen on the same step is a dropout, not a clear way.
 ECHO_HOLD_S = 0.5
+#: The turn rate is judged only this far from the target (nearer, the turn slows down on purpose), and
+#: only once the turn has gone on this long (the measured rate, smoothed over a quarter second, lags it).
+SPEED_JUDGED_DEG = 30.0
+RATE_SETTLED_S = 0.5
+#: A reading the static map explains with at least this probability (given the belief) is a wall where
+#: the map has one, a position fix; below it, something the map does not have is in the way.
+EXPLAINED_MIN = 0.5
+
+
+#: What :meth:`MissionBehaviour.turn` reads and writes: a behaviour that turns lists these among its own.
+TURN_READS: tuple[Key[Any], ...] = (
+    bb.HEADING_DEG,
+    bb.POSE,
+    bb.NOW_S,
+    bb.TICKS,
+    bb.TURN_GAIN,
+    bb.TURN_RATE_DEG_S,
+    bb.MIN_TURN_PWM,
+)
+TURN_WRITES: tuple[Key[Any], ...] = (bb.MOTION, bb.TURN_GAIN, bb.MIN_TURN_PWM)
+
+
+#: The robot is surely in a cell when its belief lies this many spreads inside it on both axes (2: the
+#: truth is outside with a chance of 2 % per axis, if the spread is honest).
+SURE_SDS = 2.0
+#: At a leg's end the robot drives on toward the cell's centre while it is further than this share of a
+#: cell from it on either axis.
+CENTRE_SHARE = 0.2
+
+
+def surely_in_cell(mission: Mission, offset_cm: tuple[float, float], sd_rc_cm: tuple[float, float]) -> bool:
+    """Whether a belief ``offset_cm`` from a cell's centre, spread ``sd_rc_cm`` along rows and columns, puts
+    the robot surely inside that cell: what a visit needs before it is claimed."""
+    half = 0.5 * mission.cell_size_cm
+    return all(abs(o) + SURE_SDS * sd < half for o, sd in zip(offset_cm, sd_rc_cm))
 
 
 class MissionBehaviour(PortsMixin, py_trees.behaviour.Behaviour, register=False):
@@ -64,7 +110,8 @@ class MissionBehaviour(PortsMixin, py_trees.behaviour.Behaviour, register=False)
         super().__init__(name=name, behaviour_class_name=behaviour_class_name)
         self.board = self.attach_blackboard_client(name=name)
         for key in self.READS:
-            self.board.register_key(key.path, access=Access.READ)
+            if key not in self.WRITES:
+                self.board.register_key(key.path, access=Access.READ)
         for key in self.WRITES:
             self.board.register_key(key.path, access=Access.WRITE)
         self._writable = frozenset(key.path for key in self.WRITES)
@@ -135,6 +182,75 @@ class MissionBehaviour(PortsMixin, py_trees.behaviour.Behaviour, register=False)
         self.feedback_message = reason
         return Status.FAILURE
 
+    def leg_from_here(self) -> list[Cell]:
+        """``/mission/leg``, planned again from ``/robot/cell`` to its goal when the robot has left it (a
+        veer, a relocalisation, a push): the leg always starts where the robot believes it is."""
+        leg, here = self.get(bb.LEG), self.get(bb.CELL)
+        if not leg or here in leg:
+            return leg
+        path = astar(self.mission.grid, here, leg[-1])
+        if path is None:
+            return leg
+        self.put(bb.LEG, path)
+        return path
+
+    def run_from_here(self) -> tuple[Cell, str] | None:
+        """The straight run to drive next: along the leg from the robot's cell, or at the leg's last cell
+        toward its centre along the larger offset (None there once the robot is near enough)."""
+        leg, here = self.leg_from_here(), self.get(bb.CELL)
+        run = straight_run(leg, here)
+        if run is None or here != leg[-1]:
+            return run
+        near = CENTRE_SHARE * self.mission.cell_size_cm
+        direction = toward_centre(self.mission, self.get(bb.POSE), here, near)
+        return None if direction is None else (here, direction)
+
+    def too_wide_across(self, direction: str) -> float | None:
+        """The belief's spread across a run in ``direction`` (cm) when it is wider than the node's
+        ``relocalise_sd_cm`` port beside a wall, too wide to hold the run's centre line; None when it is
+        narrow enough, when nothing is beside this cell or the next one to run into, or when sweeps here
+        could not narrow it (``/robot/swept_at``: drive on by what the robot has)."""
+        sd_row, sd_col = self.get(bb.POSE_SD_RC_CM)
+        across = sd_col if direction in ("forward", "backward") else sd_row
+        here = self.get(bb.CELL)
+        if across <= self.port("relocalise_sd_cm") or self.get(bb.SWEPT_AT) == here:
+            return None
+        grid = self.mission.grid
+        beside = [step(c, turn(direction, side)) for c in (here, step(here, direction)) for side in (-1, 1)]
+        if all(grid.in_bounds(c) and grid.is_free(c) for c in beside):
+            return None
+        return across
+
+    def turner_to(self, target_deg: float) -> Turner:
+        """A turn toward map angle ``target_deg`` with what the motors have taught so far (gain, floor)."""
+        return Turner(self.turn_params(), target_deg, self.get(bb.TURN_GAIN), self.get(bb.MIN_TURN_PWM))
+
+    def turn(self, turner: Turner) -> TurnStep:
+        """One tick of ``turner`` toward its target map angle on the believed heading (the filter's: the
+        compass through its bias, smoothed by the wheels), or None while the compass is unreadable; the
+        command goes to ``/cmd/motion``; while it turns far from the target the turn gain learns the PWM
+        that turns at ``turn_speed_deg_s``."""
+        heading = None if self.get(bb.HEADING_DEG) is None else self.get(bb.POSE)[2]
+        turned = turner.step(heading, self.get(bb.NOW_S), self.get(bb.TICKS))
+        self.put(bb.MOTION, turned.motion)
+        if turner.min_pwm > self.get(bb.MIN_TURN_PWM):  # a stall taught where these motors start turning
+            self.put(bb.MIN_TURN_PWM, turner.min_pwm)
+        target = self.mission.behaviour.turn_speed_deg_s
+        if (
+            target is not None
+            and turned.state == TurnState.TURNING
+            and turned.error_deg is not None
+            and abs(turned.error_deg) > SPEED_JUDGED_DEG
+            and turner.swings == 0
+            and turner.boosts == 0
+            and turner.turning_since is not None
+            and self.get(bb.NOW_S) - turner.turning_since >= RATE_SETTLED_S
+        ):
+            gain = adapt_gain(self.get(bb.TURN_GAIN), self.get(bb.TURN_RATE_DEG_S), target)
+            self.put(bb.TURN_GAIN, gain)
+            turner.pwm = min(1.0, max(turner.params.pwm * gain, turner.min_pwm))
+        return turned
+
     def turn_params(self) -> TurnParams:
         """How this node turns: the values of its TURN_PORTS (a behaviour that turns declares them)."""
         return TurnParams(*(self.port(p.name) for p in TURN_PORTS))
@@ -165,15 +281,11 @@ class MissionBehaviour(PortsMixin, py_trees.behaviour.Behaviour, register=False)
         self.feedback_message = f"compass unreadable: waiting {turned.unreadable_s:.1f} / {limit:g} s"
         return Status.RUNNING
 
-    def way_blocked(self, reading: float | None, to_go_cm: float, direction: str) -> bool:
-        """The blocked rule, less what the static map explains (a wall seen at the edge of the cone)."""
-        if not is_blocked(self.mission, reading, to_go_cm):
-            return False
-        assert reading is not None
-        expected = static_range_cm(
-            self.mission, self.get(bb.CELL), self.get(bb.OFFSET_CM), direction, self.get(bb.HEADING_DEG)
-        )
-        return reading < expected - STATIC_MATCH_CM
+    def way_blocked(self, reading: float | None, to_go_cm: float) -> bool:
+        """The blocked rule (a trusted reading nearer than the next cell's centre plus the margin), less what
+        the static map explains given the belief (a wall the robot is simply close to, or sees at an angle).
+        ``/robot/range_explained`` is about the reading along the robot's heading now."""
+        return is_blocked(self.mission, reading, to_go_cm) and self.get(bb.RANGE_EXPLAINED) < EXPLAINED_MIN
 
     def note_obstacle(self, direction: str, now_s: float) -> None:
         """Remember that the way ``direction`` from the robot's cell is blocked at ``now_s``."""

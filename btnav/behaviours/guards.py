@@ -5,7 +5,7 @@ from __future__ import annotations
 from py_trees.common import Status
 
 from btnav import blackboard as bb
-from btnav.behaviours.base import MissionBehaviour
+from btnav.behaviours.base import MissionBehaviour, surely_in_cell
 from btnav.behaviours.ports import KEY_POINT
 
 __all__ = ["AtKeyPoint", "NoFault"]
@@ -27,14 +27,21 @@ class NoFault(MissionBehaviour):
 
 
 class AtKeyPoint(MissionBehaviour):
-    """SUCCESS when ``/robot/cell`` is the key point's cell; FAILURE (the robot is elsewhere) otherwise."""
+    """SUCCESS when the robot is surely in the key point's cell (its belief there, ``SURE_SDS`` spreads inside
+    the cell on both axes, and the map still fitting the readings); FAILURE otherwise: a visit only counts
+    where the robot truly is, so the step drives on to the centre, or relocalises, before it claims one."""
 
-    READS = (bb.CELL,)
+    READS = (bb.CELL, bb.OFFSET_CM, bb.POSE_SD_RC_CM, bb.LOST_S)
     PORTS = (KEY_POINT,)
     NAME = "At {kp}?"
 
     def update(self) -> Status:
         kp = self.port("kp")
         here, there = self.get(bb.CELL), self.mission.keypoints[kp]
-        self.feedback_message = f"at {kp}" if here == there else f"at {here}, not at {kp} {there}"
-        return Status.SUCCESS if here == there else Status.FAILURE
+        sd_row, sd_col = self.get(bb.POSE_SD_RC_CM)
+        sure = surely_in_cell(self.mission, self.get(bb.OFFSET_CM), (sd_row, sd_col)) and self.get(bb.LOST_S) == 0.0
+        if here == there and sure:
+            self.feedback_message = f"at {kp}"
+            return Status.SUCCESS
+        self.feedback_message = f"at {here} ± {max(sd_row, sd_col):.0f} cm, not surely at {kp} {there}"
+        return Status.FAILURE

@@ -12,7 +12,8 @@ from typing import Any
 from py_trees.common import Status
 
 from btnav import blackboard as bb
-from btnav.behaviours.base import MissionBehaviour
+from btnav.angles import theta_of
+from btnav.behaviours.base import TURN_READS, TURN_WRITES, MissionBehaviour
 from btnav.behaviours.geometry import distance_to_go_cm, mark_blocked, next_step
 from btnav.behaviours.ports import tunable
 from btnav.behaviours.turning import TURN_PORTS, Turner
@@ -31,8 +32,8 @@ class TryTurn(MissionBehaviour, register=False):
     blocked is remembered in ``/mission/blocked`` for ``blocked_ttl_s``.
     """
 
-    READS = (bb.HEADING_DEG, bb.RANGE_CM, bb.LEG, bb.CELL, bb.OFFSET_CM, bb.NOW_S, bb.BLOCKED)
-    WRITES = (bb.MOTION, bb.FACING, bb.BLOCKED, bb.FAULT)
+    READS = (bb.RANGE_CM, bb.RANGE_EXPLAINED, bb.LEG, bb.CELL, bb.OFFSET_CM, bb.BLOCKED, *TURN_READS)
+    WRITES = (bb.FACING, bb.BLOCKED, bb.FAULT, *TURN_WRITES)
     PORTS = (*TURN_PORTS, tunable("blocked_ttl_s", "blocked_ttl_s"))
     QUARTER_TURNS = 0
 
@@ -48,7 +49,7 @@ class TryTurn(MissionBehaviour, register=False):
         if ahead is not None:
             self.direction = turn(ahead[1], self.QUARTER_TURNS)
             self.neighbour = step(self.get(bb.CELL), self.direction)
-            self.turner = Turner(self.turn_params(), self.mission.bearings.of(self.direction))
+            self.turner = self.turner_to(theta_of(self.direction))
 
     def update(self) -> Status:
         if self.direction is None or self.neighbour is None or self.turner is None:
@@ -59,15 +60,14 @@ class TryTurn(MissionBehaviour, register=False):
             self.command("stop")
             self.feedback_message = f"{self.direction} of {self.get(bb.CELL)} is a wall or off the map"
             return Status.FAILURE
-        turned = self.turner.step(self.get(bb.HEADING_DEG), self.get(bb.NOW_S))
-        self.put(bb.MOTION, turned.motion)
+        turned = self.turn(self.turner)
         status = self.follow_turn(turned, f"look {self.direction}", self.turner.pwm)
         if status is not None:
             return status
         self.put(bb.FACING, self.direction)
         to_go = distance_to_go_cm(self.mission, self.get(bb.OFFSET_CM), self.direction)
         reading = self.get(bb.RANGE_CM)
-        if self.way_blocked(reading, to_go, self.direction):
+        if self.way_blocked(reading, to_go):
             until = self.get(bb.NOW_S) + self.port("blocked_ttl_s")
             self.put(bb.BLOCKED, mark_blocked(self.get(bb.BLOCKED), [self.neighbour], until))
             self.feedback_message = f"{self.direction} to {self.neighbour} blocked too ({reading:.0f} cm)"

@@ -19,9 +19,10 @@ from btnav.angles import signed_diff_deg
 from btnav.behaviours.ports import tunable
 from btnav.motion import STOP, Motion
 
-__all__ = ["TURN_PORTS", "TurnParams", "TurnState", "TurnStep", "Turner"]
+__all__ = ["TURN_PORTS", "TurnParams", "TurnState", "TurnStep", "Turner", "adapt_gain"]
 
-#: The ports of a behaviour that turns in place (AlignHeading, the TryTurn recoveries), as TurnParams.
+#: The ports of a behaviour that turns in place (AlignHeading, Relocalise, the TryTurn recoveries), as
+#: TurnParams.
 TURN_PORTS = (
     tunable("tolerance_deg", "heading_tolerance_deg"),
     tunable("pwm", "turn_pwm"),
@@ -38,6 +39,21 @@ class TurnParams(NamedTuple):
     pwm: float
     min_pwm: float
     compass_timeout_s: float
+
+
+#: How far one tick's speed error moves a PWM gain (a tenth: it settles in about ten ticks).
+GAIN_RATE = 0.1
+#: Gains stay within these bounds (a motor cannot do better than full PWM, and never needs a tenth of it).
+GAIN_MIN, GAIN_MAX = 0.3, 4.0
+
+
+def adapt_gain(gain: float, measured: float, target: float) -> float:
+    """The PWM gain a step closer to the one at which the motors do ``target`` (cm/s or deg/s): a slow
+    motor (a dead band, a worn gearbox) gets more PWM, a fast one less."""
+    if target <= 0.0:
+        return gain
+    error = (target - abs(measured)) / target
+    return min(GAIN_MAX, max(GAIN_MIN, gain * (1.0 + GAIN_RATE * max(-1.0, min(1.0, error)))))
 
 
 class TurnState(Enum):
@@ -67,6 +83,8 @@ class Turner:
     #: A heading that moves less than STALL_DEG in STALL_S while turning is a stalled turn.
     STALL_S = 0.5
     STALL_DEG = 1.0
+    #: Further than this from the target, a change of side is noise across 180°, not an overshoot.
+    FAR_DEG = 120.0
     #: A stalled turn raises its PWM by this factor, at most this many times, before it fails.
     STALL_BOOST = 1.5
     STALL_BOOSTS = 2
@@ -75,21 +93,29 @@ class Turner:
     SETTLE_AFTER_SWINGS = 3
     SETTLE_MAX_DEG = 15.0
 
-    def __init__(self, params: TurnParams, target_deg: float) -> None:
+    def __init__(self, params: TurnParams, target_deg: float, gain: float = 1.0, min_pwm: float | None = None) -> None:
+        """``gain`` scales ``params.pwm`` (a learned motor gain); ``min_pwm`` is the floor learned so far (the
+        PWM that last got a stalled turn moving), never below ``params.min_pwm``; :attr:`min_pwm` afterwards
+        says what this turn learned."""
         self.params = params
         self.target_deg = target_deg
-        self.min_pwm = min(params.min_pwm, params.pwm)
-        self.pwm = params.pwm
+        floor = params.min_pwm if min_pwm is None else max(params.min_pwm, min_pwm)
+        self.pwm = min(1.0, max(params.pwm * gain, floor))
+        self.min_pwm = min(floor, 1.0)
         self.last_error: float | None = None
         self.swings = 0
-        self.boosts = 0
+        self.boosts = 0  # PWM raises over the whole turn
+        self.stalled_boosts = 0  # ... since the wheels last moved
         self.unreadable_since: float | None = None
         self.settling_since: float | None = None
         self.still_heading: float | None = None  # the heading when it last moved, while turning
+        self.still_ticks: tuple[int, int] | None = None  # the encoder counts when they last moved
         self.still_since = 0.0
+        self.turning_since: float | None = None  # when this turn last started moving toward its target
 
-    def step(self, heading_deg: float | None, now_s: float) -> TurnStep:
-        """One tick of the turn."""
+    def step(self, heading_deg: float | None, now_s: float, ticks: tuple[int, int] | None = None) -> TurnStep:
+        """One tick of the turn; with ``ticks`` (the encoders' counts) a stall is wheels that do not turn,
+        which a noisy compass cannot hide, else a heading that does not move."""
         p = self.params
         if heading_deg is None:
             self.unreadable_since = now_s if self.unreadable_since is None else self.unreadable_since
@@ -102,6 +128,8 @@ class Turner:
         if abs(error) <= p.tolerance_deg:
             return self._in_band(error, now_s)
         self.settling_since = None
+        if self.last_error is not None and abs(error) > self.FAR_DEG and (error > 0) != (self.last_error > 0):
+            error = self.last_error  # nearly opposite the target: keep turning the way it started
         if self.last_error is not None and (error > 0) != (self.last_error > 0):
             self.pwm = max(self.pwm / 2, self.min_pwm)
             self.swings += 1
@@ -109,8 +137,10 @@ class Turner:
             if self.swings >= self.SETTLE_AFTER_SWINGS and nearer:
                 return TurnStep(TurnState.ALIGNED, STOP, error)
         self.last_error = error
-        if self._stalled(heading_deg, now_s):
+        if self._stalled(heading_deg, now_s, ticks):
             return TurnStep(TurnState.STALLED, STOP, error)
+        if self.turning_since is None:
+            self.turning_since = now_s
         return TurnStep(TurnState.TURNING, Motion("right" if error > 0 else "left", self.pwm), error)
 
     def _in_band(self, error: float, now_s: float) -> TurnStep:
@@ -120,20 +150,33 @@ class Turner:
             self.settling_since = now_s
         if now_s - self.settling_since >= self.SETTLE_S:
             return TurnStep(TurnState.ALIGNED, STOP, error)
-        self.still_heading = None
+        self.still_heading = self.still_ticks = None
         return TurnStep(TurnState.SETTLING, STOP, error)
 
-    def _stalled(self, heading_deg: float, now_s: float) -> bool:
-        """Track whether the heading moves while turning; raise the PWM when it does not; True when
-        even the raised PWM did not move it."""
-        if self.still_heading is None or abs(signed_diff_deg(heading_deg, self.still_heading)) >= self.STALL_DEG:
-            self.still_heading, self.still_since = heading_deg, now_s
+    def _stalled(self, heading_deg: float, now_s: float, ticks: tuple[int, int] | None) -> bool:
+        """Track whether the wheels (or, without encoders, the heading) move while turning; raise the PWM
+        when they do not; True when even the raised PWM did not move them."""
+        if ticks is not None:
+            moved = self.still_ticks is None or ticks != self.still_ticks
+            self.still_ticks = ticks
+        else:
+            moved = (
+                self.still_heading is None or abs(signed_diff_deg(heading_deg, self.still_heading)) >= self.STALL_DEG
+            )
+            if moved:
+                self.still_heading = heading_deg
+        if moved:
+            if self.stalled_boosts:  # a raised PWM moved it: the turn's floor is at least that much
+                self.min_pwm = max(self.min_pwm, self.pwm)
+                self.stalled_boosts = 0
+            self.still_since = now_s
             return False
         if now_s - self.still_since < self.STALL_S:
             return False
-        if self.boosts >= self.STALL_BOOSTS:
+        if self.stalled_boosts >= self.STALL_BOOSTS:
             return True
         self.boosts += 1
-        self.pwm = min(1.0, max(self.pwm, self.params.pwm) * self.STALL_BOOST)
+        self.stalled_boosts += 1
+        self.pwm = min(1.0, max(self.pwm * self.STALL_BOOST, self.min_pwm))
         self.still_since = now_s
         return False

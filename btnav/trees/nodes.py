@@ -14,11 +14,13 @@ from typing import Any, Literal
 from btnav.behaviours import (
     AlignHeading,
     AtKeyPoint,
-    DriveOneCell,
+    Drive,
+    Localise,
     MarkVisited,
     NoFault,
     ObstacleWait,
     PlanPath,
+    Relocalise,
     Replan,
     RetryUntilTimeout,
     TryBack,
@@ -39,12 +41,14 @@ Kind = Literal["Action", "Condition", "Control", "Decorator"]
 
 #: btnav's behaviours as tree nodes; a new behaviour is one entry here (a condition only tests).
 BEHAVIOURS: tuple[tuple[type[MissionBehaviour], Kind], ...] = (
+    (Localise, "Action"),
     (WatchSensors, "Action"),
     (NoFault, "Condition"),
     (AtKeyPoint, "Condition"),
     (PlanPath, "Action"),
+    (Relocalise, "Action"),
     (AlignHeading, "Action"),
-    (DriveOneCell, "Action"),
+    (Drive, "Action"),
     (ObstacleWait, "Action"),
     (TryRight, "Action"),
     (TryLeft, "Action"),

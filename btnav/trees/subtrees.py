@@ -6,14 +6,15 @@ same document written by hand; :func:`btnav.trees.mission.mission_document` puts
 Visit {kp}                       visit(): the Visit subtree template, {kp} its key point
   Plan path to {kp}
   Follow leg to {kp}             follow_leg(): until the robot is at the key point, or a fault ends it
-    At {kp}?
+    At {kp}?                     in its cell, near the centre, and sure of it
     Step while no fault
       No fault?
       Step until arrived
         Step                     step()
+          Relocalise             a full sweep when unsure, else nothing
           Align heading
           Drive or avoid         drive_or_avoid()
-            Drive one cell
+            Drive                the straight run, to its last cell's centre
             Wait for obstacle
             Recover              recover(recoveries)
               Find a way           Try right, Try left, Try back
@@ -33,12 +34,14 @@ from btnav.behaviours import (
     DEFAULT_RECOVERIES,
     AlignHeading,
     AtKeyPoint,
-    DriveOneCell,
+    Drive,
+    Localise,
     MarkVisited,
     NoFault,
     ObstacleWait,
     PlanPath,
     Recovery,
+    Relocalise,
     Replan,
     RetryUntilTimeout,
     WatchSensors,
@@ -64,8 +67,8 @@ def control(tag: str, name: str, *children: Element) -> Element:
 
 
 def sense(mission: Mission) -> Element:
-    """What runs every tick before any step, and always succeeds: checks (and, later, estimates) from the sensors."""
-    return control("ReactiveSequence", "Sense", behaviour(WatchSensors, mission))
+    """What runs every tick before any step, and always succeeds: where the robot is, and sensor checks."""
+    return control("ReactiveSequence", "Sense", behaviour(Localise, mission), behaviour(WatchSensors, mission))
 
 
 def recover(mission: Mission, recoveries: Sequence[Recovery] = DEFAULT_RECOVERIES) -> Element:
@@ -75,11 +78,11 @@ def recover(mission: Mission, recoveries: Sequence[Recovery] = DEFAULT_RECOVERIE
 
 
 def drive_or_avoid(mission: Mission, recoveries: Sequence[Recovery] = DEFAULT_RECOVERIES) -> Element:
-    """Drive one cell; if blocked, wait; if it stays, recover; if every way is blocked, retry later."""
+    """Drive the straight run; if blocked, wait; if it stays, recover; if every way is blocked, retry later."""
     return control(
         "Fallback",
         "Drive or avoid",
-        behaviour(DriveOneCell, mission),
+        behaviour(Drive, mission),
         behaviour(ObstacleWait, mission),
         recover(mission, recoveries),
         behaviour(RetryUntilTimeout, mission),
@@ -87,8 +90,14 @@ def drive_or_avoid(mission: Mission, recoveries: Sequence[Recovery] = DEFAULT_RE
 
 
 def step(mission: Mission, recoveries: Sequence[Recovery] = DEFAULT_RECOVERIES) -> Element:
-    """One cell of the leg: align to the next step's bearing, then drive or avoid."""
-    return control("Sequence", "Step", behaviour(AlignHeading, mission), drive_or_avoid(mission, recoveries))
+    """One straight run of the leg: find itself again if unsure, align to the run, then drive or avoid."""
+    return control(
+        "Sequence",
+        "Step",
+        behaviour(Relocalise, mission),
+        behaviour(AlignHeading, mission),
+        drive_or_avoid(mission, recoveries),
+    )
 
 
 def follow_leg(mission: Mission, recoveries: Sequence[Recovery] = DEFAULT_RECOVERIES) -> Element:

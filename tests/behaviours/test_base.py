@@ -11,7 +11,7 @@ from py_trees.ports import CONST_PREFIX
 from btnav import blackboard as bb
 from btnav.behaviours import (
     AlignHeading,
-    DriveOneCell,
+    Drive,
     MarkVisited,
     ObstacleWait,
     PlanPath,
@@ -23,16 +23,16 @@ from btnav.behaviours import (
 )
 from btnav.behaviours.ports import PortValueError
 from btnav.formats.mission import BehaviourConfig
-from btnav.testing import make_mission, set_leg, tick
+from btnav.testing import make_mission, set_leg, set_pose, tick
 
-TUNED = (AlignHeading, DriveOneCell, ObstacleWait, Replan, RetryUntilTimeout, TryRight, TryLeft, TryBack)
+TUNED = (AlignHeading, Drive, ObstacleWait, Replan, RetryUntilTimeout, TryRight, TryLeft, TryBack)
 
 
 def test_ports_default_to_the_missions_values():
     """Every tunable port reads the mission's behaviour value unless the node is given its own."""
     m = dataclasses.replace(make_mission(), behaviour=BehaviourConfig(obstacle_wait_s=7.0, forward_pwm=0.45))
     assert ObstacleWait(m).port("wait_s") == 7.0
-    assert DriveOneCell(m).port("pwm") == 0.45
+    assert Drive(m).port("pwm") == 0.45
     assert AlignHeading(m).port("tolerance_deg") == m.behaviour.heading_tolerance_deg
     for cls in TUNED:
         node = cls(m)
@@ -43,6 +43,7 @@ def test_ports_default_to_the_missions_values():
 def test_an_override_changes_one_node_only(mission):
     """ObstacleWait(wait_s=1) gives up after 1 s while a sibling keeps the mission's 5 s."""
     set_leg((0, 0), (0, 1))
+    bb.put(bb.RANGE_EXPLAINED, 0.0)  # something the map does not have
     short, usual = ObstacleWait(mission, wait_s=1), ObstacleWait(mission)
     assert tick(short, range_cm=40.0, now_s=0.0) == Status.RUNNING
     assert tick(short, range_cm=40.0, now_s=1.0) == Status.FAILURE
@@ -50,10 +51,11 @@ def test_an_override_changes_one_node_only(mission):
     assert "/ 5 s" in usual.feedback_message
 
 
-def test_drive_one_cell_drives_at_its_own_pwm(mission):
-    """The pwm port is the forward command's PWM."""
+def test_drive_drives_at_its_own_pwm(mission):
+    """The pwm port is the forward command's PWM (before the speed has taught the drive a gain)."""
     set_leg((0, 0), (0, 1))
-    assert tick(DriveOneCell(mission, pwm=0.35), range_cm=None, heading_deg=83.5, now_s=0.0) == Status.RUNNING
+    set_pose(0.0, 0.0, 90.0)
+    assert tick(Drive(mission, pwm=0.35), range_cm=400.0, ticks=(0, 0), now_s=0.0) == Status.RUNNING
     assert bb.get(bb.MOTION).pwm == 0.35
 
 
@@ -62,8 +64,8 @@ def test_drive_one_cell_drives_at_its_own_pwm(mission):
     [
         (ObstacleWait, {"wait_s": -1}, "-1 is out of range; it must be >= 0"),
         (AlignHeading, {"tolerance_deg": 20}, "20 is out of range; it must be > 0 and <= 15"),
-        (DriveOneCell, {"pwm": "fast"}, "expected a number, got 'fast'"),
-        (DriveOneCell, {"pwm": float("nan")}, "expected a finite number"),
+        (Drive, {"pwm": "fast"}, "expected a number, got 'fast'"),
+        (Drive, {"pwm": float("nan")}, "expected a finite number"),
     ],
 )
 def test_a_bad_override_is_refused(mission, cls, ports, wanted):

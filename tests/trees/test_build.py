@@ -103,7 +103,7 @@ def test_a_second_wait_with_its_own_name_and_value(tmp_path, default_xml):
     root = with_tree(tmp_path, xml)
     drive_or_avoid = next(n for n in root.iterate() if n.name == "Drive or avoid")
     names = [c.name for c in drive_or_avoid.children]
-    assert names == ["Drive one cell", "Wait for obstacle", "Wait once more", "Recover", "Retry until timeout"]
+    assert names == ["Drive", "Wait for obstacle", "Wait once more", "Recover", "Retry until timeout"]
     assert drive_or_avoid.children[2].port("wait_s") == 2.5
 
 
@@ -119,7 +119,7 @@ def test_a_port_left_out_takes_the_missions_value(tmp_path, default_xml):
         ('wait_s="4"', 'wait_s="-1"', "ObstacleWait port wait_s: -1 is out of range; it must be >= 0"),
         ('wait_s="4"', 'wait_s="soon"', "ObstacleWait port wait_s: expected a number, got 'soon'"),
         ('wait_s="4"', 'wait="4"', "ObstacleWait port wait: unknown port (did you mean 'wait_s'?)"),
-        ('<DriveOneCell pwm="0.6"', '<DriveOneCell pwm="1.5"', "DriveOneCell port pwm: 1.5 is out of range"),
+        ('<Drive pwm="0.6"', '<Drive pwm="1.5"', "Drive port pwm: 1.5 is out of range"),
         ("<TryBack ", "<TryBackwards ", "TryBackwards: unknown node (did you mean 'TryBack'?)"),
         (' kp="a"/>', "/>", "SubTree Visit: no kp: a visit names the key point it visits"),
         (' kp="a"/>', ' kp="q"/>', "SubTree Visit: kp 'q' is not a key point of the mission"),
@@ -177,7 +177,7 @@ def test_visits_follow_the_order_asked(tmp_path, default_xml):
 
 def test_names_fill_in_the_subtree_ports(tmp_path, default_xml):
     """{kp} in a name is the visit's key point; a node without a name gets its own (PlanPath: 'Plan path to a')."""
-    xml = default_xml.replace('<AtKeyPoint kp="{kp}"/>', '<AtKeyPoint name="Arrived at {kp} yet?" kp="{kp}"/>')
+    xml = default_xml.replace("<AtKeyPoint ", '<AtKeyPoint name="Arrived at {kp} yet?" ')
     names = [n.name for n in with_tree(tmp_path, xml).iterate()]
     assert "Arrived at a yet?" in names and "Plan path to a" in names and "Follow leg to home" in names
 

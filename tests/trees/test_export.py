@@ -54,7 +54,7 @@ def test_the_model_declares_btnavs_nodes_with_the_missions_values():
     ports = {p.attrib["name"]: p for p in model["ObstacleWait"].children}
     assert ports["wait_s"].attrib == {"name": "wait_s", "type": "double", "default": "7.5"}
     assert "obstacle_wait_s" in ports["wait_s"].text
-    assert {p.attrib["name"]: p.attrib.get("default") for p in model["DriveOneCell"].children}["pwm"] == "0.45"
+    assert {p.attrib["name"]: p.attrib.get("default") for p in model["Drive"].children}["pwm"] == "0.45"
     assert [(p.attrib["name"], p.attrib["type"]) for p in model["Visit"].children] == [("kp", "std::string")]
     assert model["Visit"].tag == "SubTree"
 
@@ -88,10 +88,14 @@ def test_the_export_of_each_shipped_mission_loads_back(tmp_path, name):
 
 
 @pytest.mark.parametrize(
-    ("name", "scenario"),
-    [("paper.yaml", "noisy.yaml"), ("mall.yaml", "mall-crowd.yaml"), ("restaurant.yaml", "faults.yaml")],
+    ("name", "scenario", "status"),
+    [
+        ("paper.yaml", "noisy.yaml", "success"),
+        ("mall.yaml", "mall-crowd.yaml", "success"),
+        ("restaurant.yaml", "faults.yaml", "failure"),  # its ultrasonic is silent for 5 s: a sensor fault
+    ],
 )
-def test_the_export_runs_to_the_same_report(tmp_path, name, scenario):
+def test_the_export_runs_to_the_same_report(tmp_path, name, scenario, status):
     """On the simulator, a shipped mission run with its exported tree gives the default tree's report."""
     shutil.copytree(MISSIONS, tmp_path, dirs_exist_ok=True)
     (tmp_path / "exported.xml").write_text(exported(tmp_path / name))
@@ -100,17 +104,20 @@ def test_the_export_runs_to_the_same_report(tmp_path, name, scenario):
     world = tmp_path / "scenarios" / scenario
     default = api.run_mission(tmp_path / name, scenario=world, seed=3, trace=tmp_path / "a.jsonl")
     mine = api.run_mission(own, scenario=world, seed=3, trace=tmp_path / "b.jsonl")
-    assert mine.as_json() == default.as_json() and default.status == "success"
+    assert mine.as_json() == default.as_json() and default.status == status
 
 
 @pytest.mark.slow
 def test_the_warehouse_export_runs_to_the_same_report_with_replans(tmp_path):
-    """The warehouse in noisy weather (waits and replans on the way): the same report either way."""
+    """The warehouse in noisy weather with pallets in the first aisles (waits and replans on the way): the
+    same report either way."""
     shutil.copytree(MISSIONS, tmp_path, dirs_exist_ok=True)
     (tmp_path / "exported.xml").write_text(exported(tmp_path / "warehouse.yaml"))
     own = tmp_path / "own.yaml"
     own.write_text((tmp_path / "warehouse.yaml").read_text() + "\ntree: exported.xml\n")
-    world = tmp_path / "scenarios" / "noisy.yaml"
+    world = tmp_path / "scenarios" / "pallets.yaml"
+    pallets = "obstacles:\n  - {cell: [61, 6], from_s: 0, to_s: 600}\n  - {cell: [44, 16], from_s: 0, to_s: 600}\n"
+    world.write_text((tmp_path / "scenarios" / "noisy.yaml").read_text() + pallets)
     default = api.run_mission(tmp_path / "warehouse.yaml", scenario=world, seed=1)
     mine = api.run_mission(own, scenario=world, seed=1)
     assert mine.as_json() == default.as_json() and default.replans > 0

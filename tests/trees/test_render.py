@@ -51,7 +51,7 @@ def test_unicode_differs_from_ascii():
 def test_blackboard_access_listed():
     """--blackboard lists the keys each behaviour reads and writes."""
     text = btnav("tree", "missions/paper.yaml", "--blackboard").stdout.decode()
-    assert "Drive one cell: reads" in text and "/cmd/motion" in text
+    assert "Drive: reads" in text and "/cmd/motion" in text
 
 
 def test_dot_parses_with_pydot():
@@ -75,7 +75,7 @@ def test_kinds():
     """Sequences, selectors, decorators and actions are told apart."""
     kinds = {node.name: node_kind(node) for node in tree_of("paper.yaml").iterate()}
     assert kinds["Step"] == "sequence" and kinds["Drive or avoid"] == "selector"
-    assert kinds["Step until arrived"] == "decorator" and kinds["Drive one cell"] == "action"
+    assert kinds["Step until arrived"] == "decorator" and kinds["Drive"] == "action"
     assert kinds["At a?"] == "condition"
 
 

@@ -1,0 +1,316 @@
+"""Where the robot is: the particle filter at the head of the tree, and relocalising when it is unsure.
+
+``Localise`` runs every tick before any step (py_trees' data-gathering idiom): it feeds the frame's
+encoder ticks, compass heading and range to a :class:`~btnav.localization.ParticleFilter`, so odometry is
+integrated in one place and no tick is lost between a stop and the next drive (coasting included), and
+every turn in place is a sonar sweep for free. It writes the belief for every other behaviour:
+``/robot/pose``, ``/robot/pose_sd_cm``, ``/robot/cell`` and ``/robot/offset_cm`` follow from it, with
+the compass bias, how well the map fits, whether the map explains the reading ahead, and the measured
+speed and turn rate.
+
+``Relocalise`` (at the start of every step) stops and sweeps a full turn when the belief is spread wider
+than ``behaviour.relocalise_sd_cm`` or the readings have stopped fitting the map (after a kidnap, say);
+it first asks ``Localise`` to spread the belief over the cells around. When even sweeps do not bring the
+belief back, the mission fails with a reason: a robot that does not know where it is must not claim
+key points.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from py_trees.common import Status
+
+from btnav import blackboard as bb
+from btnav.behaviours.base import TURN_READS, TURN_WRITES, MissionBehaviour, surely_in_cell
+from btnav.behaviours.ports import tunable
+from btnav.behaviours.turning import TURN_PORTS, Turner, TurnState
+from btnav.formats.mission import Mission
+from btnav.localization import LocalizationParams, MotionNoise, ParticleFilter, RangeNoise
+from btnav.motion import STOP
+
+__all__ = ["LOST_FIT", "Localise", "Relocalise", "make_filter"]
+
+#: Readings fit this badly (the filter's fast / slow average) for LOST_S: the robot has lost itself.
+LOST_FIT = 0.5
+LOST_S = 1.0
+#: A relocalisation after a kidnap spreads the belief this far around the estimate (cells).
+SPREAD_RADIUS_CELLS = 1.5
+#: Sweeps a relocalisation may take before it gives up, by why it sweeps (see :class:`Relocalise`).
+SWEEPS = {"lost": 3, "goal": 2, "across": 1}
+#: The seed of the filter's random numbers: the same frames rebuild the same belief (replay).
+SEED = 0
+#: The believed cell changes once the estimate is this far past its edge: a belief that hovers on a
+#: boundary does not flicker between two cells.
+CELL_HYSTERESIS_CM = 2.0
+#: The measured speed and turn rate are smoothed over about this long.
+SPEED_S = 0.25
+#: How far one stop's roll-on moves the learned roll-on (a running average over a few stops).
+ROLL_GAIN = 0.3
+
+
+def make_filter(mission: Mission) -> ParticleFilter:
+    """The particle filter for ``mission``'s map, bearings, wheels and sensor."""
+    b = mission.bearings
+    params = LocalizationParams(
+        motion=MotionNoise(track_cm=mission.robot.track_width_cm),
+        range=RangeNoise(median_of=mission.drivers.rangefinder.queue_len),
+    )
+    return ParticleFilter(
+        mission.grid.blocked,
+        mission.cell_size_cm,
+        [b.forward, b.right, b.backward, b.left],
+        mission.ticks_per_cell / mission.cell_size_cm,
+        params,
+        cone_deg=mission.robot.ultrasonic_cone_deg,
+        seed=SEED,
+    )
+
+
+class Localise(MissionBehaviour):
+    """Always SUCCESS: the frame into the filter, the belief onto the blackboard."""
+
+    READS = (
+        bb.NOW_S,
+        bb.TICKS,
+        bb.HEADING_DEG,
+        bb.RANGE_CM,
+        bb.FAILING,
+        bb.CELL,
+        bb.POSE,
+        bb.SPREAD_CELLS,
+        bb.MOTION,
+        bb.SPEED_CM_S,
+        bb.TURN_RATE_DEG_S,
+        bb.ROLL_CM,
+    )
+    WRITES = (
+        bb.POSE,
+        bb.POSE_SD_CM,
+        bb.POSE_SD_RC_CM,
+        bb.POSE_FIT,
+        bb.COMPASS_BIAS_DEG,
+        bb.CELL,
+        bb.OFFSET_CM,
+        bb.RANGE_EXPECTED_CM,
+        bb.RANGE_EXPLAINED,
+        bb.SPREAD_CELLS,
+        bb.SPEED_CM_S,
+        bb.TURN_RATE_DEG_S,
+        bb.LOST_S,
+        bb.RANGE_USED,
+        bb.ROLL_CM,
+    )
+
+    NAME = "Localise"
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.filter: ParticleFilter | None = None
+        self.readings = 0
+        self.last: tuple[float, tuple[int, int], float] | None = None  # (time, ticks, heading) a tick ago
+        self.lost_since: float | None = None
+        self.last_action = "stop"
+        self.rolling: tuple[int, int] | None = None  # the counts when the motors last stopped from a drive
+        self.last_ticks: tuple[int, int] | None = None
+
+    def update(self) -> Status:
+        now = self.get(bb.NOW_S)
+        f = self.filter
+        if f is None:  # the first tick (of a run or a resumed run): where the blackboard says the robot is
+            f = self.filter = make_filter(self.mission)
+            r, c = self.get(bb.CELL)
+            f.reset(float(r), float(c), self.get(bb.POSE)[2])
+        spread = self.get(bb.SPREAD_CELLS)
+        if spread is not None:
+            f.spread(spread)
+            self.put(bb.SPREAD_CELLS, None)
+            self.lost_since = None
+        failing = self.get(bb.FAILING)
+        ticks = None if "encoders" in failing else self.get(bb.TICKS)
+        heading = self.get(bb.HEADING_DEG)
+        reading = self.get(bb.RANGE_CM)
+        motion = self.get(bb.MOTION)  # what the motors ran at since the last tick
+        f.update(now, ticks, heading, reading, motion.mean_pwm, motion.action == "forward")
+        est = f.estimate()
+        self.put(bb.POSE, (est.row, est.col, est.theta_deg))
+        self.put(bb.POSE_SD_CM, est.sd_cm)
+        var_row, var_col, _ = est.cov_cm2
+        self.put(bb.POSE_SD_RC_CM, (math.sqrt(max(var_row, 0.0)), math.sqrt(max(var_col, 0.0))))
+        self.put(bb.POSE_FIT, est.fit)
+        self.put(bb.COMPASS_BIAS_DEG, est.bias_deg)
+        cell, (r, c) = est.cell, self.get(bb.CELL)
+        size = self.mission.cell_size_cm
+        beyond = max(abs(est.row - r), abs(est.col - c)) - 0.5  # cells past the edge of the believed cell
+        if cell != (r, c) and beyond * size > CELL_HYSTERESIS_CM and self.mission.grid.is_free(cell):
+            self.put(bb.CELL, cell)  # (an estimate in a wall keeps the last free cell)
+            r, c = cell
+        self.put(bb.OFFSET_CM, ((est.row - r) * size, (est.col - c) * size))
+        self._ahead(f, reading)
+        self.put(bb.RANGE_USED, f.readings)
+        self._speeds(now, ticks, est.theta_deg)
+        self._roll(motion.action, ticks)
+        self.lost_since = (self.lost_since or now) if est.fit < LOST_FIT else None
+        self.put(bb.LOST_S, 0.0 if self.lost_since is None else now - self.lost_since)
+        self.feedback_message = (
+            f"at ({est.row:.2f}, {est.col:.2f}) facing {est.theta_deg:.0f}°, ± {est.sd_cm:.0f} cm, "
+            f"compass bias {est.bias_deg:+.1f}°, fit {est.fit:.2f}"
+        )
+        return Status.SUCCESS
+
+    def _ahead(self, f: ParticleFilter, reading: float | None) -> None:
+        """Whether the static map explains the reading ahead (a position fix) or not (an obstacle)."""
+        if f.readings != self.readings:  # the filter used this very reading: reuse its figures
+            self.readings = f.readings
+            self.put(bb.RANGE_EXPECTED_CM, f.nearest_last)
+            self.put(bb.RANGE_EXPLAINED, f.explained_last)
+        elif reading is None or reading >= self.mission.behaviour.obstacle_range_cm:
+            self.put(bb.RANGE_EXPLAINED, 1.0)  # nothing the robot would stop for
+        else:
+            expected, explained = f.ahead(reading)
+            self.put(bb.RANGE_EXPECTED_CM, expected)
+            self.put(bb.RANGE_EXPLAINED, explained)
+
+    def _speeds(self, now: float, ticks: tuple[int, int] | None, theta: float) -> None:
+        """Wheel speed (cm/s, from the encoders) and turn rate (deg/s, from the belief), smoothed."""
+        if ticks is None:
+            return
+        last, self.last = self.last, (now, ticks, theta)
+        if last is None or now <= last[0]:
+            return
+        dt = now - last[0]
+        k = 1.0 / (self.mission.ticks_per_cell / self.mission.cell_size_cm)
+        speed = 0.5 * (ticks[0] - last[1][0] + ticks[1] - last[1][1]) * k / dt
+        rate = ((theta - last[2] + 180.0) % 360.0 - 180.0) / dt
+        a = min(1.0, dt / SPEED_S)
+        self.put(bb.SPEED_CM_S, self.get(bb.SPEED_CM_S) + a * (speed - self.get(bb.SPEED_CM_S)))
+        self.put(bb.TURN_RATE_DEG_S, self.get(bb.TURN_RATE_DEG_S) + a * (rate - self.get(bb.TURN_RATE_DEG_S)))
+
+    def _roll(self, action: str, ticks: tuple[int, int] | None) -> None:
+        """How far the robot rolls on after a drive stops (the encoders count it, until they stand still for
+        a tick): Drive stops that much early."""
+        if ticks is None:
+            self.rolling = None
+        elif action == "stop" and self.last_action == "forward" and self.last_ticks is not None:
+            self.rolling = self.last_ticks  # the counts when the stop was given
+        elif self.rolling is not None and (action != "stop" or ticks == self.last_ticks):
+            if action == "stop":
+                k = self.mission.cell_size_cm / self.mission.ticks_per_cell
+                rolled = 0.5 * (ticks[0] - self.rolling[0] + ticks[1] - self.rolling[1]) * k
+                self.put(bb.ROLL_CM, self.get(bb.ROLL_CM) + ROLL_GAIN * (rolled - self.get(bb.ROLL_CM)))
+            self.rolling = None
+        self.last_ticks = ticks
+        self.last_action = action
+
+
+class Relocalise(MissionBehaviour):
+    """SUCCESS at once when the robot knows where it is well enough for what comes next; else stop, spread
+    the belief if the map no longer fits, and sweep full turns until it does.
+
+    Three reasons to sweep, each with its own number of sweeps before it gives up (:data:`SWEEPS`):
+
+    - ``lost``: the map stopped fitting the readings (a kidnap, a push): FAILURE with the reason after
+      the sweeps, as the robot is not where the map says it could be;
+    - ``goal``: at the leg's end, near the centre, but not surely in the cell: FAILURE with the reason
+      after the sweeps, as a visit it cannot be sure of must not be claimed;
+    - ``across``: the spread across the way ahead is too wide to hold the centre line: after the sweeps the
+      robot drives on by what it has (nothing within the sensor's reach to narrow it, and so nothing
+      near to run into), and no more sweeps for that in this cell (``/robot/swept_at``).
+    """
+
+    READS = (
+        bb.POSE_SD_CM,
+        bb.POSE_SD_RC_CM,
+        bb.SWEPT_AT,
+        bb.LOST_S,
+        bb.CELL,
+        bb.LEG,
+        bb.OFFSET_CM,
+        bb.EVENTS,
+        *TURN_READS,
+    )
+    WRITES = (bb.SPREAD_CELLS, bb.FAULT, bb.EVENTS, bb.LEG, bb.SWEPT_AT, *TURN_WRITES)
+
+    PORTS = (*TURN_PORTS, tunable("relocalise_sd_cm", "relocalise_sd_cm"))
+    NAME = "Relocalise"
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.sweeps = 0
+        self.turned = 0.0
+        self.last_theta: float | None = None
+        self.turner: Turner | None = None
+
+    def needed(self) -> tuple[str, str] | None:
+        """Why the robot must find itself again, as (kind, words), or None."""
+        if self.get(bb.LOST_S) >= LOST_S:
+            return "lost", "the map stopped fitting the readings"
+        run = self.run_from_here()
+        leg, here = self.get(bb.LEG), self.get(bb.CELL)
+        if run is None:
+            if (
+                leg
+                and here == leg[-1]
+                and not surely_in_cell(self.mission, self.get(bb.OFFSET_CM), self.get(bb.POSE_SD_RC_CM))
+            ):
+                sd = max(self.get(bb.POSE_SD_RC_CM))
+                return "goal", f"not surely in {here}, the leg's end: ± {sd:.0f} cm"
+            return None
+        across = self.too_wide_across(run[1])
+        if across is not None:
+            return "across", f"± {across:.0f} cm across the way {run[1]}: too wide to hold its centre line"
+        return None
+
+    def initialise(self) -> None:
+        self.sweeps = 0
+        self.turner = None
+
+    def update(self) -> Status:
+        if self.turner is None:
+            need = self.needed()
+            if need is None:
+                self.feedback_message = f"position known to ± {self.get(bb.POSE_SD_CM):.0f} cm"
+                return Status.SUCCESS
+            kind, why = need
+            here = self.get(bb.CELL)
+            if self.sweeps >= SWEEPS[kind]:
+                if kind == "across":
+                    self.put(bb.SWEPT_AT, here)
+                    self.feedback_message = f"still {why} after {self.sweeps} sweeps: driving on"
+                    return Status.SUCCESS
+                return self.fail_with_fault(
+                    f"{'lost' if kind == 'lost' else 'unsure'} at {here}: {why} after {self.sweeps} sweeps"
+                )
+            if kind == "lost":
+                self.put(bb.SPREAD_CELLS, SPREAD_RADIUS_CELLS)
+            self.put(bb.EVENTS, [*self.get(bb.EVENTS), (self.get(bb.NOW_S), "relocalise", why)])
+            self.sweeps += 1
+            self.turned = 0.0
+            self.last_theta = None
+            self.turner = self.turner_to(0.0)
+            self.command("stop")
+            self.feedback_message = f"relocalising at {here}: {why}"
+            return Status.RUNNING
+        theta = self.get(bb.POSE)[2]
+        if self.last_theta is not None:
+            self.turned += abs((theta - self.last_theta + 180.0) % 360.0 - 180.0)
+        self.last_theta = theta
+        if self.turned >= 360.0:
+            self.turner = None
+            self.command("stop")
+            self.feedback_message = f"swept a full turn at {self.get(bb.CELL)}: ± {self.get(bb.POSE_SD_CM):.0f} cm"
+            return Status.RUNNING
+        self.turner.target_deg = (theta + 90.0) % 360.0  # always a quarter turn ahead: round it goes
+        step = self.turn(self.turner)
+        if step.state == TurnState.STALLED:
+            return self.fail_with_fault(f"turn stalled at {self.get(bb.CELL)} while relocalising")
+        if step.state == TurnState.LOST:
+            return self.fail_with_fault(f"compass unreadable for {step.unreadable_s:.1f} s at {self.get(bb.CELL)}")
+        self.feedback_message = f"sweeping at {self.get(bb.CELL)}: {self.turned:.0f}° of 360°"
+        return Status.RUNNING
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID:
+            self.put(bb.MOTION, STOP)
+        self.turner = None
