@@ -35,7 +35,7 @@ from btnav.formats.mission import Mission
 from btnav.trees.controls import ForceFailure, ForceSuccess, KeepRunningUntilFailure, ReactiveFallback, ReactiveSequence
 from btnav.trees.visits import MissionSequence
 
-__all__ = ["BEHAVIOURS", "NodeType", "node_registry", "node_types", "tree_nodes_model"]
+__all__ = ["BEHAVIOURS", "NodeType", "node_registry", "node_types", "tag_of", "tree_nodes_model"]
 
 Kind = Literal["Action", "Condition", "Control", "Decorator"]
 
@@ -57,6 +57,16 @@ BEHAVIOURS: tuple[tuple[type[MissionBehaviour], Kind], ...] = (
     (RetryUntilTimeout, "Action"),
     (MarkVisited, "Action"),
 )
+
+#: Tags that are not the class's name. Drive keeps 0.1.0's and the paper's name, DriveOneCell: a step
+#: drives cell after cell, those in a straight line as one run without stopping between them.
+TAGS: dict[type, str] = {Drive: "DriveOneCell"}
+
+
+def tag_of(cls: type) -> str:
+    """The tag of ``cls`` in a tree file."""
+    return TAGS.get(cls, cls.__name__)
+
 
 #: BT.CPP's nodes btnav gives a meaning, and the class; None where py_trees' parser builds its own.
 BUILTINS: dict[str, tuple[type | None, Kind]] = {
@@ -101,7 +111,7 @@ def node_types(extra: Iterable[type[MissionBehaviour]] = ()) -> dict[str, NodeTy
     types = {tag: NodeType(tag, kind, cls, True) for tag, (cls, kind) in BUILTINS.items()}
     types["MissionSequence"] = NodeType("MissionSequence", "Control", MissionSequence, False)
     for cls, kind in [*BEHAVIOURS, *((c, "Action") for c in extra)]:
-        types.setdefault(cls.__name__, NodeType(cls.__name__, kind, cls, False))
+        types.setdefault(tag_of(cls), NodeType(tag_of(cls), kind, cls, False))
     return types
 
 

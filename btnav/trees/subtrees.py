@@ -49,6 +49,7 @@ from btnav.behaviours import (
 from btnav.behaviours.base import MissionBehaviour
 from btnav.formats.btxml import Element
 from btnav.formats.mission import Mission
+from btnav.trees.nodes import tag_of
 
 __all__ = ["KP", "behaviour", "drive_or_avoid", "follow_leg", "recover", "sense", "step", "visit"]
 
@@ -59,7 +60,7 @@ KP = "{kp}"
 def behaviour(cls: type[MissionBehaviour], mission: Mission, **ports: str) -> Element:
     """``cls``'s element: every tunable port with the mission's value, and ``ports`` as given."""
     tunables = {p.name: p.text(p.default(mission)) for p in cls.PORTS if p.field is not None}
-    return Element(cls.__name__, {**tunables, **ports})
+    return Element(tag_of(cls), {**tunables, **ports})
 
 
 def control(tag: str, name: str, *children: Element) -> Element:

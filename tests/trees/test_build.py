@@ -119,7 +119,7 @@ def test_a_port_left_out_takes_the_missions_value(tmp_path, default_xml):
         ('wait_s="4"', 'wait_s="-1"', "ObstacleWait port wait_s: -1 is out of range; it must be >= 0"),
         ('wait_s="4"', 'wait_s="soon"', "ObstacleWait port wait_s: expected a number, got 'soon'"),
         ('wait_s="4"', 'wait="4"', "ObstacleWait port wait: unknown port (did you mean 'wait_s'?)"),
-        ('<Drive pwm="0.6"', '<Drive pwm="1.5"', "Drive port pwm: 1.5 is out of range"),
+        ('<DriveOneCell pwm="0.6"', '<DriveOneCell pwm="1.5"', "DriveOneCell port pwm: 1.5 is out of range"),
         ("<TryBack ", "<TryBackwards ", "TryBackwards: unknown node (did you mean 'TryBack'?)"),
         (' kp="a"/>', "/>", "SubTree Visit: no kp: a visit names the key point it visits"),
         (' kp="a"/>', ' kp="q"/>', "SubTree Visit: kp 'q' is not a key point of the mission"),

@@ -16,7 +16,7 @@ from btnav.formats.mission import BehaviourConfig, load_mission
 from btnav.testing import make_mission
 from btnav.trees.export import tree_xml
 from btnav.trees.mission import create_mission_tree
-from btnav.trees.nodes import BEHAVIOURS
+from btnav.trees.nodes import BEHAVIOURS, tag_of
 from tests.helpers import MISSIONS
 from tests.trees.test_build import shape
 
@@ -49,12 +49,12 @@ def test_the_model_declares_btnavs_nodes_with_the_missions_values():
     bb.reset(mission)
     doc = Document.read(tree_xml(create_mission_tree(mission)).encode(), "m")
     model = {e.attrib["ID"]: e for e in next(doc.root.find_all("TreeNodesModel")).children}
-    assert set(model) == {cls.__name__ for cls, _ in BEHAVIOURS} | {"MissionSequence", "Visit"}
+    assert set(model) == {tag_of(cls) for cls, _ in BEHAVIOURS} | {"MissionSequence", "Visit"}
     assert model["NoFault"].tag == "Condition" and model["MissionSequence"].tag == "Control"
     ports = {p.attrib["name"]: p for p in model["ObstacleWait"].children}
     assert ports["wait_s"].attrib == {"name": "wait_s", "type": "double", "default": "7.5"}
     assert "obstacle_wait_s" in ports["wait_s"].text
-    assert {p.attrib["name"]: p.attrib.get("default") for p in model["Drive"].children}["pwm"] == "0.45"
+    assert {p.attrib["name"]: p.attrib.get("default") for p in model["DriveOneCell"].children}["pwm"] == "0.45"
     assert [(p.attrib["name"], p.attrib["type"]) for p in model["Visit"].children] == [("kp", "std::string")]
     assert model["Visit"].tag == "SubTree"
 
