@@ -3,6 +3,7 @@ motor command, the blocked rule against the static map, and failing with a fault
 
 from __future__ import annotations
 
+import math
 from typing import Any, TypeVar, cast
 
 import py_trees
@@ -21,6 +22,7 @@ from btnav.planning.grid import Cell, step, turn
 
 __all__ = [
     "CENTRE_SHARE",
+    "CLAIM_FLOOR_CM",
     "ECHO_HOLD_S",
     "EXPLAINED_MIN",
     "SURE_SDS",
@@ -59,16 +61,23 @@ TURN_WRITES: tuple[Key[Any], ...] = (bb.MOTION, bb.TURN_GAIN, bb.MIN_TURN_PWM)
 #: The robot is surely in a cell when its belief lies this many spreads inside it on both axes (2: the
 #: truth is outside with a chance of 2 % per axis, if the spread is honest).
 SURE_SDS = 2.0
+#: ... the spread taken as at least this: what the filter's own spread leaves out (a model that is not
+#: quite the robot), so that a belief sure of itself still keeps off the cell's edge before it claims it.
+CLAIM_FLOOR_CM = 5.0
 #: At a leg's end the robot drives on toward the cell's centre while it is further than this share of a
 #: cell from it on either axis.
-CENTRE_SHARE = 0.2
+CENTRE_SHARE = 0.1
 
 
-def surely_in_cell(mission: Mission, offset_cm: tuple[float, float], sd_rc_cm: tuple[float, float]) -> bool:
-    """Whether a belief ``offset_cm`` from a cell's centre, spread ``sd_rc_cm`` along rows and columns, puts
-    the robot surely inside that cell: what a visit needs before it is claimed."""
+def surely_in_cell(
+    mission: Mission, offset_cm: tuple[float, float], sd_rc_cm: tuple[float, float], lost_s: float
+) -> bool:
+    """Whether a belief ``offset_cm`` from a cell's centre, spread ``sd_rc_cm`` along rows and columns (at
+    least ``CLAIM_FLOOR_CM``), the map fitting the readings (``lost_s`` 0), puts the robot surely inside that
+    cell: what a visit needs before it is claimed."""
     half = 0.5 * mission.cell_size_cm
-    return all(abs(o) + SURE_SDS * sd < half for o, sd in zip(offset_cm, sd_rc_cm))
+    inside = all(abs(o) + SURE_SDS * math.hypot(sd, CLAIM_FLOOR_CM) < half for o, sd in zip(offset_cm, sd_rc_cm))
+    return inside and lost_s == 0.0
 
 
 class MissionBehaviour(PortsMixin, py_trees.behaviour.Behaviour, register=False):

@@ -39,8 +39,9 @@ class AtKeyPoint(MissionBehaviour):
         kp = self.port("kp")
         here, there = self.get(bb.CELL), self.mission.keypoints[kp]
         sd_row, sd_col = self.get(bb.POSE_SD_RC_CM)
-        sure = surely_in_cell(self.mission, self.get(bb.OFFSET_CM), (sd_row, sd_col)) and self.get(bb.LOST_S) == 0.0
-        if here == there and sure:
+        if here == there and surely_in_cell(
+            self.mission, self.get(bb.OFFSET_CM), (sd_row, sd_col), self.get(bb.LOST_S)
+        ):
             self.feedback_message = f"at {kp}"
             return Status.SUCCESS
         self.feedback_message = f"at {here} ± {max(sd_row, sd_col):.0f} cm, not surely at {kp} {there}"

@@ -249,11 +249,8 @@ class Relocalise(MissionBehaviour):
         run = self.run_from_here()
         leg, here = self.get(bb.LEG), self.get(bb.CELL)
         if run is None:
-            if (
-                leg
-                and here == leg[-1]
-                and not surely_in_cell(self.mission, self.get(bb.OFFSET_CM), self.get(bb.POSE_SD_RC_CM))
-            ):
+            offset, sd_rc, lost_s = self.get(bb.OFFSET_CM), self.get(bb.POSE_SD_RC_CM), self.get(bb.LOST_S)
+            if leg and here == leg[-1] and not surely_in_cell(self.mission, offset, sd_rc, lost_s):
                 sd = max(self.get(bb.POSE_SD_RC_CM))
                 return "goal", f"not surely in {here}, the leg's end: ± {sd:.0f} cm"
             return None
