@@ -19,8 +19,14 @@ from btnav.planning.route import Route, replan
 __all__ = ["ObstacleWait", "Replan", "RetryUntilTimeout", "modelled_replan_s"]
 
 
+#: The way must read clear this long before the wait ends: a person's echo is lost now and then (clothes
+#: absorb pings), and one reading of the wall behind them is no way through.
+CLEAR_S = 0.3
+
+
 class ObstacleWait(MissionBehaviour):
-    """Stopped, RUNNING while the way ahead is blocked; SUCCESS when it clears; FAILURE after the wait.
+    """Stopped, RUNNING while the way ahead is blocked; SUCCESS when it has read clear for CLEAR_S; FAILURE
+    after the wait.
 
     Every wait is counted once in ``/mission/events``: a wait whose obstacle was first seen while
     aligning counts as well, and a wait that a missed echo interrupted and that goes on is the same one.
@@ -44,6 +50,7 @@ class ObstacleWait(MissionBehaviour):
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self.since_s = 0.0
+        self.clear_since: float | None = None  # when the way ahead last started to read clear
         self.counted: tuple[Cell, str, float] | None = None  # the wait last counted: (cell, direction, first seen)
 
     def initialise(self) -> None:
@@ -52,6 +59,7 @@ class ObstacleWait(MissionBehaviour):
         ahead = next_step(self.get(bb.LEG), self.get(bb.CELL))
         seen = self.recent_obstacle(ahead[1], now) if ahead is not None else None
         self.since_s = seen[2] if seen is not None else now
+        self.clear_since = None
         wait = (self.get(bb.CELL), ahead[1] if ahead is not None else "", self.since_s)
         if wait != self.counted:
             self.counted = wait
@@ -65,9 +73,15 @@ class ObstacleWait(MissionBehaviour):
             return Status.FAILURE
         waited = self.get(bb.NOW_S) - self.since_s
         to_go = distance_to_go_cm(self.mission, self.get(bb.OFFSET_CM), step_ahead[1])
+        now = self.get(bb.NOW_S)
         if not self.way_blocked(self.get(bb.RANGE_CM), to_go):
-            self.feedback_message = f"way to {step_ahead[0]} clear after {waited:.1f} s"
-            return Status.SUCCESS
+            self.clear_since = now if self.clear_since is None else self.clear_since
+            if now - self.clear_since >= CLEAR_S:
+                self.feedback_message = f"way to {step_ahead[0]} clear after {waited:.1f} s"
+                return Status.SUCCESS
+            self.feedback_message = f"way to {step_ahead[0]} reads clear: making sure"
+            return Status.RUNNING
+        self.clear_since = None
         self.note_obstacle(step_ahead[1], self.get(bb.NOW_S))
         limit = self.port("wait_s")
         if waited >= limit:

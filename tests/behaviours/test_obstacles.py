@@ -6,6 +6,7 @@ from py_trees.common import Status
 
 from btnav import blackboard as bb
 from btnav.behaviours import ObstacleWait, Replan, RetryUntilTimeout, TryBack, TryLeft, TryRight
+from btnav.behaviours.obstacles import CLEAR_S
 from btnav.testing import make_mission, set_leg, set_pose, tick
 
 #: The map does not explain a reading of 40 cm or less here (what Localise writes for a person).
@@ -13,7 +14,8 @@ UNEXPLAINED = 0.0
 
 
 def test_wait_that_clears(mission):
-    """Stopped and RUNNING while blocked, SUCCESS once the reading clears."""
+    """Stopped and RUNNING while blocked, SUCCESS once the reading has stayed clear for CLEAR_S (one clear
+    reading, a person's echo lost, is not enough)."""
     set_leg((0, 0), (0, 1))
     bb.put(bb.RANGE_EXPLAINED, UNEXPLAINED)
     wait = ObstacleWait(mission)
@@ -21,14 +23,19 @@ def test_wait_that_clears(mission):
     assert bb.get(bb.MOTION) == bb.STOP
     assert tick(wait, range_cm=40.0, now_s=3.0) == Status.RUNNING
     assert "waiting 3.0 / 5 s" in wait.feedback_message
-    assert tick(wait, range_cm=400.0, now_s=3.5) == Status.SUCCESS
+    assert tick(wait, range_cm=400.0, now_s=3.5) == Status.RUNNING and "making sure" in wait.feedback_message
+    assert tick(wait, range_cm=40.0, now_s=3.6) == Status.RUNNING and "waiting" in wait.feedback_message
+    assert tick(wait, range_cm=400.0, now_s=3.7) == Status.RUNNING
+    assert tick(wait, range_cm=400.0, now_s=3.8 + CLEAR_S) == Status.SUCCESS
 
 
 def test_a_wall_the_map_explains_is_no_reason_to_wait(mission):
     """A near reading the static map explains (given the belief) does not block."""
     set_leg((0, 0), (0, 1))
     bb.put(bb.RANGE_EXPLAINED, 1.0)
-    assert tick(ObstacleWait(mission), range_cm=40.0, now_s=0.0) == Status.SUCCESS
+    wait = ObstacleWait(mission)
+    assert tick(wait, range_cm=40.0, now_s=0.0) == Status.RUNNING and "clear" in wait.feedback_message
+    assert tick(wait, range_cm=40.0, now_s=CLEAR_S) == Status.SUCCESS
 
 
 def test_wait_that_times_out(mission):
