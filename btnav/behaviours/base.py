@@ -25,10 +25,12 @@ __all__ = [
     "CLAIM_FLOOR_CM",
     "ECHO_HOLD_S",
     "EXPLAINED_MIN",
+    "FIX_CELLS",
     "SURE_SDS",
     "TURN_READS",
     "TURN_WRITES",
     "MissionBehaviour",
+    "confirmed",
     "surely_in_cell",
 ]
 
@@ -64,20 +66,34 @@ SURE_SDS = 2.0
 #: ... the spread taken as at least this: what the filter's own spread leaves out (a model that is not
 #: quite the robot), so that a belief sure of itself still keeps off the cell's edge before it claims it.
 CLAIM_FLOOR_CM = 5.0
+#: ... and a reading the map explained (a position fix) within this many cells of driving.
+FIX_CELLS = 1.5
 #: At a leg's end the robot drives on toward the cell's centre while it is further than this share of a
 #: cell from it on either axis.
 CENTRE_SHARE = 0.1
 
 
 def surely_in_cell(
-    mission: Mission, offset_cm: tuple[float, float], sd_rc_cm: tuple[float, float], lost_s: float
+    mission: Mission,
+    offset_cm: tuple[float, float],
+    sd_rc_cm: tuple[float, float],
+    lost_s: float,
+    fix_cm: tuple[float, float],
 ) -> bool:
     """Whether a belief ``offset_cm`` from a cell's centre, spread ``sd_rc_cm`` along rows and columns (at
-    least ``CLAIM_FLOOR_CM``), the map fitting the readings (``lost_s`` 0), puts the robot surely inside that
-    cell: what a visit needs before it is claimed."""
+    least ``CLAIM_FLOOR_CM``), puts the robot surely inside that cell: what a visit needs before it is claimed.
+    The map must fit the readings (``lost_s`` 0) and have confirmed the belief on both axes with a position
+    fix within ``FIX_CELLS`` of driving (``fix_cm``, along rows and columns): a robot carried off while it
+    stood, and driven on where nothing is within reach, is as sure of itself as ever, and wrong."""
     half = 0.5 * mission.cell_size_cm
     inside = all(abs(o) + SURE_SDS * math.hypot(sd, CLAIM_FLOOR_CM) < half for o, sd in zip(offset_cm, sd_rc_cm))
-    return inside and lost_s == 0.0
+    return inside and confirmed(mission, lost_s, fix_cm)
+
+
+def confirmed(mission: Mission, lost_s: float, fix_cm: tuple[float, float]) -> bool:
+    """Whether the map fits the readings (``lost_s`` 0) and confirmed the belief on both axes within
+    ``FIX_CELLS`` of driving (``fix_cm``, along rows and columns)."""
+    return lost_s == 0.0 and max(fix_cm) <= FIX_CELLS * mission.cell_size_cm
 
 
 class MissionBehaviour(PortsMixin, py_trees.behaviour.Behaviour, register=False):
@@ -213,6 +229,17 @@ class MissionBehaviour(PortsMixin, py_trees.behaviour.Behaviour, register=False)
         near = CENTRE_SHARE * self.mission.cell_size_cm
         direction = toward_centre(self.mission, self.get(bb.POSE), here, near)
         return None if direction is None else (here, direction)
+
+    def nothing_to_drive(self) -> Status:
+        """Stopped: SUCCESS at the leg's end with nothing left to drive there (the step is done; the tree
+        judges the arrival), FAILURE off the leg."""
+        self.command("stop")
+        leg, here = self.get(bb.LEG), self.get(bb.CELL)
+        if leg and here == leg[-1]:
+            self.feedback_message = f"at the leg's end {here}: nothing left to drive"
+            return Status.SUCCESS
+        self.feedback_message = f"{here} is not on the leg"
+        return Status.FAILURE
 
     def too_wide_across(self, direction: str) -> float | None:
         """The belief's spread across a run in ``direction`` (cm) when it is wider than the node's

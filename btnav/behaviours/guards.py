@@ -28,10 +28,11 @@ class NoFault(MissionBehaviour):
 
 class AtKeyPoint(MissionBehaviour):
     """SUCCESS when the robot is surely in the key point's cell (its belief there, ``SURE_SDS`` spreads inside
-    the cell on both axes, and the map still fitting the readings); FAILURE otherwise: a visit only counts
-    where the robot truly is, so the step drives on to the centre, or relocalises, before it claims one."""
+    the cell on both axes, the map still fitting the readings and a recent position fix: ``surely_in_cell``);
+    FAILURE otherwise: a visit only counts where the robot truly is, so the step drives on to the centre, or
+    relocalises, before it claims one."""
 
-    READS = (bb.CELL, bb.OFFSET_CM, bb.POSE_SD_RC_CM, bb.LOST_S)
+    READS = (bb.CELL, bb.OFFSET_CM, bb.POSE_SD_RC_CM, bb.LOST_S, bb.FIX_CM)
     PORTS = (KEY_POINT,)
     NAME = "At {kp}?"
 
@@ -39,9 +40,10 @@ class AtKeyPoint(MissionBehaviour):
         kp = self.port("kp")
         here, there = self.get(bb.CELL), self.mission.keypoints[kp]
         sd_row, sd_col = self.get(bb.POSE_SD_RC_CM)
-        if here == there and surely_in_cell(
-            self.mission, self.get(bb.OFFSET_CM), (sd_row, sd_col), self.get(bb.LOST_S)
-        ):
+        sure = surely_in_cell(
+            self.mission, self.get(bb.OFFSET_CM), (sd_row, sd_col), self.get(bb.LOST_S), self.get(bb.FIX_CM)
+        )
+        if here == there and sure:
             self.feedback_message = f"at {kp}"
             return Status.SUCCESS
         self.feedback_message = f"at {here} ± {max(sd_row, sd_col):.0f} cm, not surely at {kp} {there}"

@@ -23,7 +23,14 @@ from typing import Any
 from py_trees.common import Status
 
 from btnav import blackboard as bb
-from btnav.behaviours.base import TURN_READS, TURN_WRITES, MissionBehaviour, surely_in_cell
+from btnav.behaviours.base import (
+    EXPLAINED_MIN,
+    TURN_READS,
+    TURN_WRITES,
+    MissionBehaviour,
+    confirmed,
+    surely_in_cell,
+)
 from btnav.behaviours.ports import tunable
 from btnav.behaviours.turning import TURN_PORTS, Turner, TurnState
 from btnav.formats.mission import Mission
@@ -32,8 +39,11 @@ from btnav.motion import STOP
 
 __all__ = ["LOST_FIT", "Localise", "Relocalise", "make_filter"]
 
-#: Readings fit this badly (the filter's fast / slow average) for LOST_S: the robot has lost itself.
+#: Readings fit this badly (the filter's fast / slow average), or this many readings in a row the map
+#: contradicts (longer than any wall the belief puts ahead: no person does that), for LOST_S: the robot
+#: has lost itself (carried off, pushed, or its odometry wrong).
 LOST_FIT = 0.5
+LOST_STREAK = 4
 LOST_S = 1.0
 #: A relocalisation after a kidnap spreads the belief this far around the estimate (cells).
 SPREAD_RADIUS_CELLS = 1.5
@@ -41,6 +51,9 @@ SPREAD_RADIUS_CELLS = 1.5
 SWEEPS = {"lost": 3, "goal": 2, "across": 1}
 #: The seed of the filter's random numbers: the same frames rebuild the same belief (replay).
 SEED = 0
+#: A reading the map explains is a position fix when the map put the wall within an interval this narrow
+#: (a wall met squarely; a cone grazing a wall or slipping past a corner fits almost anywhere).
+FIX_WIDTH_CM = 10.0
 #: The believed cell changes once the estimate is this far past its edge: a belief that hovers on a
 #: boundary does not flicker between two cells.
 CELL_HYSTERESIS_CM = 2.0
@@ -84,6 +97,7 @@ class Localise(MissionBehaviour):
         bb.SPEED_CM_S,
         bb.TURN_RATE_DEG_S,
         bb.ROLL_CM,
+        bb.FIX_CM,
     )
     WRITES = (
         bb.POSE,
@@ -101,6 +115,7 @@ class Localise(MissionBehaviour):
         bb.LOST_S,
         bb.RANGE_USED,
         bb.ROLL_CM,
+        bb.FIX_CM,
     )
 
     NAME = "Localise"
@@ -111,6 +126,7 @@ class Localise(MissionBehaviour):
         self.readings = 0
         self.last: tuple[float, tuple[int, int], float] | None = None  # (time, ticks, heading) a tick ago
         self.lost_since: float | None = None
+        self.contradicted = 0  # readings in a row that the map contradicted
         self.last_action = "stop"
         self.rolling: tuple[int, int] | None = None  # the counts when the motors last stopped from a drive
         self.last_ticks: tuple[int, int] | None = None
@@ -127,6 +143,7 @@ class Localise(MissionBehaviour):
             f.spread(spread)
             self.put(bb.SPREAD_CELLS, None)
             self.lost_since = None
+            self.contradicted = 0
         failing = self.get(bb.FAILING)
         ticks = None if "encoders" in failing else self.get(bb.TICKS)
         heading = self.get(bb.HEADING_DEG)
@@ -147,11 +164,12 @@ class Localise(MissionBehaviour):
             self.put(bb.CELL, cell)  # (an estimate in a wall keeps the last free cell)
             r, c = cell
         self.put(bb.OFFSET_CM, ((est.row - r) * size, (est.col - c) * size))
-        self._ahead(f, reading)
+        self._ahead(f, reading, est.theta_deg)
         self.put(bb.RANGE_USED, f.readings)
         self._speeds(now, ticks, est.theta_deg)
         self._roll(motion.action, ticks)
-        self.lost_since = (self.lost_since or now) if est.fit < LOST_FIT else None
+        lost = est.fit < LOST_FIT or self.contradicted >= LOST_STREAK
+        self.lost_since = (self.lost_since or now) if lost else None
         self.put(bb.LOST_S, 0.0 if self.lost_since is None else now - self.lost_since)
         self.feedback_message = (
             f"at ({est.row:.2f}, {est.col:.2f}) facing {est.theta_deg:.0f}°, ± {est.sd_cm:.0f} cm, "
@@ -159,12 +177,20 @@ class Localise(MissionBehaviour):
         )
         return Status.SUCCESS
 
-    def _ahead(self, f: ParticleFilter, reading: float | None) -> None:
-        """Whether the static map explains the reading ahead (a position fix) or not (an obstacle)."""
+    def _ahead(self, f: ParticleFilter, reading: float | None, theta_deg: float) -> None:
+        """Whether the static map explains the reading ahead (a position fix, along the axis the beam runs
+        along at ``theta_deg``) or not (an obstacle)."""
         if f.readings != self.readings:  # the filter used this very reading: reuse its figures
             self.readings = f.readings
             self.put(bb.RANGE_EXPECTED_CM, f.nearest_last)
             self.put(bb.RANGE_EXPLAINED, f.explained_last)
+            if f.explained_last >= EXPLAINED_MIN and f.width_last <= FIX_WIDTH_CM:  # a wall met squarely: a fix
+                rows, cols = self.get(bb.FIX_CM)  # ... of the axis the beam runs along
+                along_rows = abs((theta_deg + 90.0) % 180.0 - 90.0) < 45.0
+                self.put(bb.FIX_CM, (0.0, cols) if along_rows else (rows, 0.0))
+            elif f.contradicted_last:  # the map says the belief is wrong: no fix stands until the next one
+                self.put(bb.FIX_CM, (math.inf, math.inf))
+            self.contradicted = self.contradicted + 1 if f.contradicted_last else 0
         elif reading is None or reading >= self.mission.behaviour.obstacle_range_cm:
             self.put(bb.RANGE_EXPLAINED, 1.0)  # nothing the robot would stop for
         else:
@@ -173,7 +199,8 @@ class Localise(MissionBehaviour):
             self.put(bb.RANGE_EXPLAINED, explained)
 
     def _speeds(self, now: float, ticks: tuple[int, int] | None, theta: float) -> None:
-        """Wheel speed (cm/s, from the encoders) and turn rate (deg/s, from the belief), smoothed."""
+        """Wheel speed (cm/s, from the encoders) and turn rate (deg/s, from the belief), smoothed; the distance
+        driven counts toward ``/robot/fix_cm``."""
         if ticks is None:
             return
         last, self.last = self.last, (now, ticks, theta)
@@ -181,7 +208,10 @@ class Localise(MissionBehaviour):
             return
         dt = now - last[0]
         k = 1.0 / (self.mission.ticks_per_cell / self.mission.cell_size_cm)
-        speed = 0.5 * (ticks[0] - last[1][0] + ticks[1] - last[1][1]) * k / dt
+        driven = 0.5 * (ticks[0] - last[1][0] + ticks[1] - last[1][1]) * k
+        rows, cols = self.get(bb.FIX_CM)
+        self.put(bb.FIX_CM, (rows + abs(driven), cols + abs(driven)))
+        speed = driven / dt
         rate = ((theta - last[2] + 180.0) % 360.0 - 180.0) / dt
         a = min(1.0, dt / SPEED_S)
         self.put(bb.SPEED_CM_S, self.get(bb.SPEED_CM_S) + a * (speed - self.get(bb.SPEED_CM_S)))
@@ -224,13 +254,14 @@ class Relocalise(MissionBehaviour):
         bb.POSE_SD_RC_CM,
         bb.SWEPT_AT,
         bb.LOST_S,
+        bb.FIX_CM,
         bb.CELL,
         bb.LEG,
         bb.OFFSET_CM,
         bb.EVENTS,
         *TURN_READS,
     )
-    WRITES = (bb.SPREAD_CELLS, bb.FAULT, bb.EVENTS, bb.LEG, bb.SWEPT_AT, *TURN_WRITES)
+    WRITES = (bb.SPREAD_CELLS, bb.FAULT, bb.EVENTS, bb.LEG, bb.SWEPT_AT, bb.FIX_CM, *TURN_WRITES)
 
     PORTS = (*TURN_PORTS, tunable("relocalise_sd_cm", "relocalise_sd_cm"))
     NAME = "Relocalise"
@@ -241,6 +272,7 @@ class Relocalise(MissionBehaviour):
         self.turned = 0.0
         self.last_theta: float | None = None
         self.turner: Turner | None = None
+        self.kind = ""  # why the sweep under way was started
 
     def needed(self) -> tuple[str, str] | None:
         """Why the robot must find itself again, as (kind, words), or None."""
@@ -248,11 +280,20 @@ class Relocalise(MissionBehaviour):
             return "lost", "the map stopped fitting the readings"
         run = self.run_from_here()
         leg, here = self.get(bb.LEG), self.get(bb.CELL)
+        if leg and here == leg[-1]:
+            # At the leg's end: unsure with nothing left to drive, or with a belief the map has not confirmed
+            # (driving on to the centre would not confirm it).
+            offset, sd_rc, fix_cm, lost_s = (
+                self.get(bb.OFFSET_CM),
+                self.get(bb.POSE_SD_RC_CM),
+                self.get(bb.FIX_CM),
+                self.get(bb.LOST_S),
+            )
+            unsure = not surely_in_cell(self.mission, offset, sd_rc, lost_s, fix_cm)
+            if unsure and (run is None or not confirmed(self.mission, lost_s, fix_cm)):
+                why = f"not surely in {here}, the leg's end: ± {max(sd_rc):.0f} cm, {max(fix_cm):.0f} cm since a fix"
+                return "goal", why
         if run is None:
-            offset, sd_rc, lost_s = self.get(bb.OFFSET_CM), self.get(bb.POSE_SD_RC_CM), self.get(bb.LOST_S)
-            if leg and here == leg[-1] and not surely_in_cell(self.mission, offset, sd_rc, lost_s):
-                sd = max(self.get(bb.POSE_SD_RC_CM))
-                return "goal", f"not surely in {here}, the leg's end: ± {sd:.0f} cm"
             return None
         across = self.too_wide_across(run[1])
         if across is not None:
@@ -283,6 +324,7 @@ class Relocalise(MissionBehaviour):
                 self.put(bb.SPREAD_CELLS, SPREAD_RADIUS_CELLS)
             self.put(bb.EVENTS, [*self.get(bb.EVENTS), (self.get(bb.NOW_S), "relocalise", why)])
             self.sweeps += 1
+            self.kind = kind
             self.turned = 0.0
             self.last_theta = None
             self.turner = self.turner_to(0.0)
@@ -296,7 +338,16 @@ class Relocalise(MissionBehaviour):
         if self.turned >= 360.0:
             self.turner = None
             self.command("stop")
+            if all(math.isfinite(v) for v in self.get(bb.FIX_CM)):
+                # A full turn of readings, none of which the map contradicted: the belief stands confirmed,
+                # even where no wall is met squarely along an axis (an aisle seen from a cross-aisle).
+                self.put(bb.FIX_CM, (0.0, 0.0))
             self.feedback_message = f"swept a full turn at {self.get(bb.CELL)}: ± {self.get(bb.POSE_SD_CM):.0f} cm"
+            return Status.RUNNING
+        if self.kind != "lost" and self.needed() is None:  # the part swept so far was enough
+            self.turner = None
+            self.command("stop")
+            self.feedback_message = f"found itself again after {self.turned:.0f}° at {self.get(bb.CELL)}"
             return Status.RUNNING
         self.turner.target_deg = (theta + 90.0) % 360.0  # always a quarter turn ahead: round it goes
         step = self.turn(self.turner)

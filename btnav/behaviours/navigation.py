@@ -84,9 +84,7 @@ class AlignHeading(MissionBehaviour):
     def update(self) -> Status:
         run = self.run_from_here()
         if run is None:
-            self.command("stop")
-            self.feedback_message = f"{self.get(bb.CELL)} is not on the leg, or there is nothing left to drive"
-            return Status.FAILURE
+            return self.nothing_to_drive()
         end, direction = run
         _, across = along_and_across_cm(self.mission, self.get(bb.POSE), end, direction)
         target = (theta_of(direction) + steer_deg(self.mission, across)) % 360.0
@@ -198,9 +196,7 @@ class Drive(MissionBehaviour):
 
     def update(self) -> Status:
         if self.run is None:
-            self.command("stop")
-            self.feedback_message = f"{self.get(bb.CELL)} is not on the leg, or there is nothing left to drive"
-            return Status.FAILURE
+            return self.nothing_to_drive()
         end, direction = self.run
         now = self.get(bb.NOW_S)
         dt, self.last_s = now - self.last_s, now

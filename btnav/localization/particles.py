@@ -135,6 +135,11 @@ class ParticleFilter:
         self.readings = 0  #: range readings used so far
         self.explained_last = 1.0  #: share of the last used range reading that the map explains
         self.nearest_last = math.inf  #: the nearest wall the map put in the cone for the last used reading
+        #: how wide the interval the map predicted for it was (cm; narrow: a wall met squarely)
+        self.width_last = math.inf
+        #: whether the map contradicted it: not nearer than the map (no person makes a reading longer), and not
+        #: explained either
+        self.contradicted_last = False
         self._start_sd_deg = 0.0
         self._last_heading: float | None = None
         self._since_range = (math.inf, math.inf)  # cm driven, degrees turned since the last range update
@@ -389,8 +394,11 @@ class ParticleFilter:
         norm = 1.0 / float(w.sum())
         nearest = float(w @ lo) * norm
         self.nearest_last = nearest
+        self.width_last = float(w @ (hi - lo)) * norm
         self.readings += 1
-        if self._too_near(range_cm, nearest):
+        too_near = self._too_near(range_cm, nearest)
+        self.contradicted_last = not too_near and self.explained_last < 0.5
+        if too_near:
             # Weighed, such a reading pulls the belief (and the heading) to wherever a wall grazes the cone
             # that near, and the person is then "explained"; so it weighs nothing here, and the behaviours
             # judge it as an obstacle. A belief spread along the beam (a wall it may be nearer to than it

@@ -7,7 +7,7 @@ is one turn of two quarter turns), both speeds being the robot's speed at PWM 1.
 PWM. On top, every run and every turn costs ``step_s`` (the ticks in which a step starts and is judged
 done) and every turn ``settle_s`` (the wait for a fresh compass reading inside the band). Waits for
 obstacles, replans, recoveries, sweeps and the short drives of an approach come on top of that; on the
-shipped missions the simulator without a scenario lands within 10 % of the estimate.
+shipped missions the simulator without a scenario lands within 20 % of the estimate.
 """
 
 from __future__ import annotations

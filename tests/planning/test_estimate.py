@@ -29,14 +29,14 @@ def test_estimate_adds_cells_turns_runs_and_settling():
 
 @pytest.mark.parametrize("name", ["paper.yaml", "mall.yaml", "restaurant.yaml"])
 def test_estimate_matches_the_simulator(name, capsys):
-    """Without a scenario the simulated run takes within 10 % of the estimate that `check` prints (the approach
-    to a key point may take extra stops, a sweep may come on top)."""
+    """Without a scenario the simulated run takes within 20 % of the estimate that `check` prints (the approach
+    to a key point may take extra stops, and a part sweep to confirm the belief may come on top)."""
     main(["check", str(MISSIONS / name), "--json"])
     estimated = json.loads(capsys.readouterr().out)["estimate"]["seconds"]
     main(["run", str(MISSIONS / name), "--json"])
     run = json.loads(capsys.readouterr().out)
     assert run["status"] == "success"
-    assert run["time_s"] == pytest.approx(estimated, rel=0.1)
+    assert run["time_s"] == pytest.approx(estimated, rel=0.2)
 
 
 def test_check_and_plan_warn_when_over_the_timeout(tmp_path, capsys):
