@@ -5,7 +5,7 @@ docs/localization.md). It takes a grid (True = blocked), the cell size, the four
 the ticks per cm, and reports a :class:`PoseEstimate` in cell units.
 """
 
-from btnav.localization.estimate import Localizer, PoseEstimate
+from btnav.localization.estimate import PoseEstimate
 from btnav.localization.params import CompassNoise, FilterParams, LocalizationParams, MotionNoise, RangeNoise
 from btnav.localization.particles import ParticleFilter
 from btnav.localization.ranges import RangeTable
@@ -14,7 +14,6 @@ __all__ = [
     "CompassNoise",
     "FilterParams",
     "LocalizationParams",
-    "Localizer",
     "MotionNoise",
     "ParticleFilter",
     "PoseEstimate",
