@@ -59,8 +59,11 @@ _POOL = 1 << 16
 _RATE_GAIN = 0.3
 #: The robot-wide scale's spread never falls below this (what the drives teach it is never exact).
 _SCALE_SD_FLOOR = 0.01
-#: A drive whose scale the readings pinned down (its spread under this share of what it was drawn with)
-#: teaches how much drives differ: its deviation from the robot-wide scale, averaged at this rate ...
+#: A drive whose scale the readings narrowed (its spread under this share of what it was drawn with)
+#: teaches the robot-wide scale ...
+_DRIVE_TAUGHT = 0.7
+#: ... and one they pinned down (under this share) also how much drives differ: its deviation from the
+#: robot-wide scale, averaged at this rate ...
 _DRIVE_PINNED, _DRIVE_LEARN = 0.5, 0.3
 #: ... and kept between these spreads (a robot whose drives agree still slips a little; none slips wildly).
 _DRIVE_SD_MIN, _DRIVE_SD_MAX = 0.01, 0.10
@@ -303,16 +306,22 @@ class ParticleFilter:
             return
         k_mean = float(s[K] @ self.w)
         k_var = float(((s[K] - k_mean) ** 2) @ self.w)
-        if self._drawn_var and k_var < _DRIVE_PINNED * self._drawn_var:
-            # The drive's scale is the robot's plus its own slip: a Kalman step for the robot's, then
-            # E[(mean - prior)^2] = prior var - posterior var says what the drive's own spread was.
+        if self._drawn_var and k_var < _DRIVE_TAUGHT * self._drawn_var:
+            # What the readings alone said about the drive's scale: the posterior over the prior it was
+            # drawn with (Gaussian division), a measurement of the robot's scale plus the drive's own slip.
+            info = 1.0 / k_var - 1.0 / self._drawn_var
+            seen = (k_mean / k_var - self._scale / self._drawn_var) / info
+            seen_var = 1.0 / info
             scale_var = self._scale_sd**2
-            gain = scale_var / (scale_var + self._drive_var + k_var)
-            seen = (k_mean - self._scale) ** 2 + k_var - scale_var
-            self._scale += gain * (k_mean - self._scale)
+            innovation = seen - self._scale
+            gain = scale_var / (scale_var + self._drive_var + seen_var)
+            self._scale += gain * innovation
             self._scale_sd = max(_SCALE_SD_FLOOR, math.sqrt((1.0 - gain) * scale_var))
-            self._drive_var += _DRIVE_LEARN * (seen - self._drive_var)
-            self._drive_var = min(max(self._drive_var, _DRIVE_SD_MIN**2), _DRIVE_SD_MAX**2)
+            if k_var < _DRIVE_PINNED * self._drawn_var:
+                # E[innovation^2] = robot var + drive var + measurement var: what the drive's own spread was.
+                drive_var = innovation**2 - scale_var - seen_var
+                self._drive_var += _DRIVE_LEARN * (drive_var - self._drive_var)
+                self._drive_var = min(max(self._drive_var, _DRIVE_SD_MIN**2), _DRIVE_SD_MAX**2)
         self._drawn_var = self._scale_sd**2 + self._drive_var
         s[K] = self._scale + math.sqrt(self._drawn_var) * self._normals(1, s.shape[1])[0]
         self._cached = None
