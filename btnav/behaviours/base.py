@@ -30,6 +30,8 @@ __all__ = [
     "TURN_READS",
     "TURN_WRITES",
     "MissionBehaviour",
+    "claim_gaps",
+    "leash_at",
     "confirmed",
     "surely_in_cell",
 ]
@@ -79,21 +81,45 @@ def surely_in_cell(
     sd_rc_cm: tuple[float, float],
     lost_s: float,
     fix_cm: tuple[float, float],
+    leash_cm: float = 0.0,
 ) -> bool:
     """Whether a belief ``offset_cm`` from a cell's centre, spread ``sd_rc_cm`` along rows and columns (at
     least ``CLAIM_FLOOR_CM``), puts the robot surely inside that cell: what a visit needs before it is claimed.
     The map must fit the readings (``lost_s`` 0) and have confirmed the belief on both axes with a position
-    fix within ``FIX_CELLS`` of driving (``fix_cm``, along rows and columns): a robot carried off while it
-    stood, and driven on where nothing is within reach, is as sure of itself as ever, and wrong."""
+    fix within ``FIX_CELLS`` of driving (``fix_cm``, along rows and columns; ``leash_cm`` more on the way
+    back from a trip to fetch one): a robot carried off while it stood, and driven on where nothing is
+    within reach, is as sure of itself as ever, and wrong."""
+    return lost_s == 0.0 and not any(claim_gaps(mission, offset_cm, sd_rc_cm, fix_cm, leash_cm))
+
+
+def claim_gaps(
+    mission: Mission,
+    offset_cm: tuple[float, float],
+    sd_rc_cm: tuple[float, float],
+    fix_cm: tuple[float, float],
+    leash_cm: float = 0.0,
+) -> tuple[bool, bool]:
+    """Along which axes (rows, columns) the belief falls short of a claim (see :func:`surely_in_cell`): too
+    near the cell's edge for its spread, or not confirmed by a fix within ``FIX_CELLS`` (+ ``leash_cm``) of
+    driving."""
     half = 0.5 * mission.cell_size_cm
-    inside = all(abs(o) + SURE_SDS * math.hypot(sd, CLAIM_FLOOR_CM) < half for o, sd in zip(offset_cm, sd_rc_cm))
-    return inside and confirmed(mission, lost_s, fix_cm)
+    limit = FIX_CELLS * mission.cell_size_cm + leash_cm
+    row, col = (
+        abs(o) + SURE_SDS * math.hypot(sd, CLAIM_FLOOR_CM) >= half or fix > limit
+        for o, sd, fix in zip(offset_cm, sd_rc_cm, fix_cm)
+    )
+    return row, col
 
 
-def confirmed(mission: Mission, lost_s: float, fix_cm: tuple[float, float]) -> bool:
+def leash_at(leash: tuple[Cell, float] | None, cell: Cell) -> float:
+    """The driving since a fix that ``/robot/fix_leash`` allows a claim of ``cell`` beyond ``FIX_CELLS``."""
+    return leash[1] if leash is not None and leash[0] == cell else 0.0
+
+
+def confirmed(mission: Mission, lost_s: float, fix_cm: tuple[float, float], leash_cm: float = 0.0) -> bool:
     """Whether the map fits the readings (``lost_s`` 0) and confirmed the belief on both axes within
-    ``FIX_CELLS`` of driving (``fix_cm``, along rows and columns)."""
-    return lost_s == 0.0 and max(fix_cm) <= FIX_CELLS * mission.cell_size_cm
+    ``FIX_CELLS`` (+ ``leash_cm``) of driving (``fix_cm``, along rows and columns)."""
+    return lost_s == 0.0 and max(fix_cm) <= FIX_CELLS * mission.cell_size_cm + leash_cm
 
 
 class MissionBehaviour(PortsMixin, py_trees.behaviour.Behaviour, register=False):

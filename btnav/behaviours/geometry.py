@@ -4,16 +4,18 @@ are, how to steer back to the centre line, and when a reading means the way is b
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 
 from btnav.formats.mission import Mission
-from btnav.planning.grid import DIRECTIONS, Cell, direction_between, turn
+from btnav.planning.grid import DIRECTIONS, Cell, Grid, direction_between, turn
 
 __all__ = [
     "MAX_STEER_DEG",
     "active_blocked",
     "along_and_across_cm",
     "distance_to_go_cm",
+    "fixing_cell",
+    "sees_wall_along",
     "is_blocked",
     "mark_blocked",
     "next_step",
@@ -23,6 +25,11 @@ __all__ = [
 ]
 
 MAX_STEER_DEG = 12.0
+#: A cell gives a position fix along an axis when a wall (or the map's edge) faces it squarely along that
+#: axis within this many cells: near enough that the ultrasonic reads it to a few centimetres.
+FIX_REACH_CELLS = 2
+#: How far (cells of path) from a key point a place to fetch a fix is looked for.
+FIX_SEARCH_CELLS = 12
 
 
 def next_step(leg: list[Cell], cell: Cell) -> tuple[Cell, str] | None:
@@ -114,3 +121,40 @@ def mark_blocked(blocked: dict[Cell, float], cells: Iterable[Cell], until_s: flo
 def active_blocked(blocked: dict[Cell, float], now_s: float) -> list[Cell]:
     """The run-time blocked cells whose expiry has not passed."""
     return [cell for cell, until in blocked.items() if until > now_s]
+
+
+def sees_wall_along(grid: Grid, cell: Cell, axis: int) -> bool:
+    """Whether a wall or the map's edge faces ``cell`` along ``axis`` (0: rows, 1: columns), on either side,
+    within ``FIX_REACH_CELLS``: a robot there that faces it reads where it is along that axis."""
+    for sign in (-1, 1):
+        for k in range(1, FIX_REACH_CELLS + 1):
+            near = (cell[0] + sign * k, cell[1]) if axis == 0 else (cell[0], cell[1] + sign * k)
+            if not grid.in_bounds(near) or not grid.is_free(near):
+                return True
+    return False
+
+
+def fixing_cell(grid: Grid, goal: Cell, axes: Sequence[int]) -> Cell | None:
+    """The free cell nearest ``goal`` by path (not ``goal`` itself, within ``FIX_SEARCH_CELLS``) that sees a
+    wall along every axis of ``axes`` (0: rows, 1: columns; the most needed first), else the nearest that sees
+    one along the first of them; None when there is none: where a robot unsure at ``goal`` along those axes
+    goes to find itself before it comes back."""
+    wanted = list(axes)
+    if not wanted:
+        return None
+    seen, frontier, first_partial = {goal}, [goal], None
+    for _ in range(FIX_SEARCH_CELLS):
+        nearer: list[Cell] = []
+        for cell in frontier:
+            for n in grid.neighbours(cell):
+                if n in seen:
+                    continue
+                seen.add(n)
+                nearer.append(n)
+                sees = [sees_wall_along(grid, n, a) for a in wanted]
+                if all(sees):
+                    return n
+                if first_partial is None and sees[0]:
+                    first_partial = n
+        frontier = nearer
+    return first_partial

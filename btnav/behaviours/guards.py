@@ -5,7 +5,7 @@ from __future__ import annotations
 from py_trees.common import Status
 
 from btnav import blackboard as bb
-from btnav.behaviours.base import MissionBehaviour, surely_in_cell
+from btnav.behaviours.base import MissionBehaviour, leash_at, surely_in_cell
 from btnav.behaviours.ports import KEY_POINT
 
 __all__ = ["AtKeyPoint", "NoFault"]
@@ -32,7 +32,7 @@ class AtKeyPoint(MissionBehaviour):
     FAILURE otherwise: a visit only counts where the robot truly is, so the step drives on to the centre, or
     relocalises, before it claims one."""
 
-    READS = (bb.CELL, bb.OFFSET_CM, bb.POSE_SD_RC_CM, bb.LOST_S, bb.FIX_CM)
+    READS = (bb.CELL, bb.OFFSET_CM, bb.POSE_SD_RC_CM, bb.LOST_S, bb.FIX_CM, bb.FIX_LEASH)
     PORTS = (KEY_POINT,)
     NAME = "At {kp}?"
 
@@ -41,7 +41,12 @@ class AtKeyPoint(MissionBehaviour):
         here, there = self.get(bb.CELL), self.mission.keypoints[kp]
         sd_row, sd_col = self.get(bb.POSE_SD_RC_CM)
         sure = surely_in_cell(
-            self.mission, self.get(bb.OFFSET_CM), (sd_row, sd_col), self.get(bb.LOST_S), self.get(bb.FIX_CM)
+            self.mission,
+            self.get(bb.OFFSET_CM),
+            (sd_row, sd_col),
+            self.get(bb.LOST_S),
+            self.get(bb.FIX_CM),
+            leash_at(self.get(bb.FIX_LEASH), here),
         )
         if here == there and sure:
             self.feedback_message = f"at {kp}"

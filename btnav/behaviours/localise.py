@@ -28,14 +28,19 @@ from btnav.behaviours.base import (
     TURN_READS,
     TURN_WRITES,
     MissionBehaviour,
+    claim_gaps,
     confirmed,
+    leash_at,
     surely_in_cell,
 )
+from btnav.behaviours.geometry import fixing_cell, sees_wall_along
 from btnav.behaviours.ports import tunable
 from btnav.behaviours.turning import TURN_PORTS, Turner, TurnState
 from btnav.formats.mission import Mission
 from btnav.localization import LocalizationParams, MotionNoise, ParticleFilter, RangeNoise
 from btnav.motion import STOP
+from btnav.planning.astar import astar
+from btnav.planning.grid import Cell
 
 __all__ = ["LOST_FIT", "Localise", "Relocalise", "make_filter"]
 
@@ -48,7 +53,11 @@ LOST_S = 1.0
 #: A relocalisation after a kidnap spreads the belief this far around the estimate (cells).
 SPREAD_RADIUS_CELLS = 1.5
 #: Sweeps a relocalisation may take before it gives up, by why it sweeps (see :class:`Relocalise`).
-SWEEPS = {"lost": 3, "goal": 2, "across": 1}
+SWEEPS = {"lost": 3, "goal": 2, "across": 1, "fix": 1}
+#: Trips to fetch a fix a visit may take before an unsure arrival fails (see :class:`Relocalise`).
+DETOURS = 2
+#: A fix on an axis this recent (cm driven since) is what a trip to fetch one came for.
+FRESH_FIX_CELLS = 0.5
 #: The seed of the filter's random numbers: the same frames rebuild the same belief (replay).
 SEED = 0
 #: A reading the map explains is a position fix when the map put the wall within an interval this narrow
@@ -242,8 +251,13 @@ class Relocalise(MissionBehaviour):
 
     - ``lost``: the map stopped fitting the readings (a kidnap, a push): FAILURE with the reason after
       the sweeps, as the robot is not where the map says it could be;
-    - ``goal``: at the leg's end, near the centre, but not surely in the cell: FAILURE with the reason
-      after the sweeps, as a visit it cannot be sure of must not be claimed;
+    - ``goal``: at the leg's end, near the centre, but not surely in the cell: after the sweeps (at once
+      when nothing here faces a wall along the axes it is unsure of) a trip to fetch a fix: the leg becomes
+      the way to the nearest cell that sees a wall along those axes (``fixing_cell``), and from there back,
+      so that only the short way back is driven on the wheels alone; FAILURE with the reason once
+      ``DETOURS`` trips did not do, as a visit it cannot be sure of must not be claimed;
+    - ``fix``: on such a trip, at the cell it went to, without a fresh fix along the axes it came for: one
+      sweep, then back to the key point whatever it found;
     - ``across``: the spread across the way ahead is too wide to hold the centre line: after the sweeps the
       robot drives on by what it has (nothing within the sensor's reach to narrow it, and so nothing
       near to run into), and no more sweeps for that in this cell (``/robot/swept_at``).
@@ -261,7 +275,7 @@ class Relocalise(MissionBehaviour):
         bb.EVENTS,
         *TURN_READS,
     )
-    WRITES = (bb.SPREAD_CELLS, bb.FAULT, bb.EVENTS, bb.LEG, bb.SWEPT_AT, bb.FIX_CM, *TURN_WRITES)
+    WRITES = (bb.SPREAD_CELLS, bb.FAULT, bb.EVENTS, bb.LEG, bb.SWEPT_AT, bb.FIX_CM, bb.FIX_LEASH, *TURN_WRITES)
 
     PORTS = (*TURN_PORTS, tunable("relocalise_sd_cm", "relocalise_sd_cm"))
     NAME = "Relocalise"
@@ -273,6 +287,10 @@ class Relocalise(MissionBehaviour):
         self.last_theta: float | None = None
         self.turner: Turner | None = None
         self.kind = ""  # why the sweep under way was started
+        # A trip to fetch a fix: (the cell that sees the walls, the leg's end to come back to), and
+        # how many this visit took (kept across the steps of a visit, unlike the sweeps).
+        self.trip: tuple[Cell, Cell] | None = None
+        self.trips = 0
 
     def needed(self) -> tuple[str, str] | None:
         """Why the robot must find itself again, as (kind, words), or None."""
@@ -280,7 +298,9 @@ class Relocalise(MissionBehaviour):
             return "lost", "the map stopped fitting the readings"
         run = self.run_from_here()
         leg, here = self.get(bb.LEG), self.get(bb.CELL)
-        if leg and here == leg[-1]:
+        if self.trip is not None and here == self.trip[0] and run is None:
+            return "fix", f"fetching a fix at {here}"
+        if self.trip is None and leg and here == leg[-1]:
             # At the leg's end: unsure with nothing left to drive, or with a belief the map has not confirmed
             # (driving on to the centre would not confirm it).
             offset, sd_rc, fix_cm, lost_s = (
@@ -289,8 +309,9 @@ class Relocalise(MissionBehaviour):
                 self.get(bb.FIX_CM),
                 self.get(bb.LOST_S),
             )
-            unsure = not surely_in_cell(self.mission, offset, sd_rc, lost_s, fix_cm)
-            if unsure and (run is None or not confirmed(self.mission, lost_s, fix_cm)):
+            leash = leash_at(self.get(bb.FIX_LEASH), here)
+            unsure = not surely_in_cell(self.mission, offset, sd_rc, lost_s, fix_cm, leash)
+            if unsure and (run is None or not confirmed(self.mission, lost_s, fix_cm, leash)):
                 why = f"not surely in {here}, the leg's end: ± {max(sd_rc):.0f} cm, {max(fix_cm):.0f} cm since a fix"
                 return "goal", why
         if run is None:
@@ -300,29 +321,99 @@ class Relocalise(MissionBehaviour):
             return "across", f"± {across:.0f} cm across the way {run[1]}: too wide to hold its centre line"
         return None
 
+    def unsure_axes(self) -> tuple[int, ...]:
+        """The axes (0: rows, 1: columns) along which the belief falls short of a claim, the widest first."""
+        sd_rc = self.get(bb.POSE_SD_RC_CM)
+        leash = leash_at(self.get(bb.FIX_LEASH), self.get(bb.CELL))
+        gaps = claim_gaps(self.mission, self.get(bb.OFFSET_CM), sd_rc, self.get(bb.FIX_CM), leash)
+        return tuple(sorted((a for a in (0, 1) if gaps[a]), key=lambda a: -sd_rc[a]))
+
+    def fetch_fix(self) -> bool:
+        """At the leg's end, unsure: make the leg the way to the nearest cell that sees a wall along the
+        axes the belief is unsure of (True), or False when no trip is left or no such cell is near."""
+        here = self.get(bb.CELL)
+        axes = self.unsure_axes() or (0, 1)
+        target = fixing_cell(self.mission.grid, here, axes) if self.trips < DETOURS else None
+        path = None if target is None else astar(self.mission.grid, here, target)
+        if target is None or path is None:
+            return False
+        self.trips += 1
+        self.trip = (target, here)
+        self.put(bb.LEG, path)
+        self.note(f"unsure at {here}: fetching a fix at {target}, {len(path) - 1} cells away")
+        return True
+
+    def trip_back(self) -> None:
+        """The trip's fix is fetched (or swept for): the leg back to where it started."""
+        assert self.trip is not None
+        here, goal = self.get(bb.CELL), self.trip[1]
+        self.trip = None
+        path = astar(self.mission.grid, here, goal) or [here]
+        self.put(bb.LEG, path)
+        self.put(bb.FIX_LEASH, (goal, (len(path) - 1) * self.mission.cell_size_cm))
+        self.note(f"back from {here} to {goal} with a fix")
+
+    def follow_trip(self) -> None:
+        """A trip to fetch a fix that the leg no longer follows (a replan) is over, and so is the leash of
+        one that came back once the leg leads elsewhere; at its cell, with a fresh fix on both axes, a trip
+        turns back."""
+        leg = self.get(bb.LEG)
+        leash = self.get(bb.FIX_LEASH)
+        if leash is not None and (not leg or leg[-1] != leash[0]):
+            self.put(bb.FIX_LEASH, None)
+        if self.trip is None:
+            return
+        if not leg or leg[-1] != self.trip[0]:
+            self.trip = None
+            return
+        fresh = FRESH_FIX_CELLS * self.mission.cell_size_cm
+        if self.get(bb.CELL) == self.trip[0] and max(self.get(bb.FIX_CM)) <= fresh:
+            self.trip_back()
+
+    def note(self, words: str) -> None:
+        """An event of the mission's log."""
+        self.put(bb.EVENTS, [*self.get(bb.EVENTS), (self.get(bb.NOW_S), "relocalise", words)])
+
     def initialise(self) -> None:
         self.sweeps = 0
         self.turner = None
 
     def update(self) -> Status:
         if self.turner is None:
+            self.follow_trip()
             need = self.needed()
             if need is None:
                 self.feedback_message = f"position known to ± {self.get(bb.POSE_SD_CM):.0f} cm"
                 return Status.SUCCESS
             kind, why = need
             here = self.get(bb.CELL)
+            if (
+                kind == "goal"
+                and self.sweeps == 0
+                and not any(sees_wall_along(self.mission.grid, here, a) for a in self.unsure_axes())
+                and self.fetch_fix()
+            ):  # no wall here along what it lacks, for a sweep to meet squarely: fetch the fix elsewhere first
+                self.feedback_message = f"{why}: fetching a fix at {self.get(bb.LEG)[-1]}"
+                return Status.SUCCESS
             if self.sweeps >= SWEEPS[kind]:
                 if kind == "across":
                     self.put(bb.SWEPT_AT, here)
                     self.feedback_message = f"still {why} after {self.sweeps} sweeps: driving on"
                     return Status.SUCCESS
+                if kind == "fix":
+                    self.trip_back()
+                    self.feedback_message = f"swept at {here} for a fix: back to the key point"
+                    return Status.SUCCESS
+                if kind == "goal" and self.fetch_fix():
+                    self.feedback_message = f"{why}: fetching a fix at {self.get(bb.LEG)[-1]}"
+                    return Status.SUCCESS
                 return self.fail_with_fault(
                     f"{'lost' if kind == 'lost' else 'unsure'} at {here}: {why} after {self.sweeps} sweeps"
+                    + (f" and {self.trips} trips for a fix" if kind == "goal" and self.trips else "")
                 )
             if kind == "lost":
                 self.put(bb.SPREAD_CELLS, SPREAD_RADIUS_CELLS)
-            self.put(bb.EVENTS, [*self.get(bb.EVENTS), (self.get(bb.NOW_S), "relocalise", why)])
+            self.note(why)
             self.sweeps += 1
             self.kind = kind
             self.turned = 0.0
@@ -344,6 +435,8 @@ class Relocalise(MissionBehaviour):
                 self.put(bb.FIX_CM, (0.0, 0.0))
             self.feedback_message = f"swept a full turn at {self.get(bb.CELL)}: ± {self.get(bb.POSE_SD_CM):.0f} cm"
             return Status.RUNNING
+        if self.kind == "fix":
+            self.follow_trip()  # the fix it came for: back at once
         if self.kind != "lost" and self.needed() is None:  # the part swept so far was enough
             self.turner = None
             self.command("stop")

@@ -9,9 +9,11 @@ from btnav.behaviours.geometry import (
     active_blocked,
     along_and_across_cm,
     distance_to_go_cm,
+    fixing_cell,
     is_blocked,
     mark_blocked,
     next_step,
+    sees_wall_along,
     steer_deg,
     straight_run,
 )
@@ -73,3 +75,29 @@ def test_blocked_cells_expire_and_never_shorten():
     blocked = mark_blocked({(0, 1): 50.0}, [(0, 1), (2, 2)], 20.0)
     assert blocked == {(0, 1): 50.0, (2, 2): 20.0}
     assert active_blocked(blocked, 30.0) == [(0, 1)]
+
+
+OPEN = make_mission(["." * 10] * 7, home=(3, 5), far=(3, 9))
+
+
+def test_a_cell_sees_a_wall_along_an_axis_within_two_cells():
+    """The map's edge or a wall faces a cell along rows (0) or columns (1) within FIX_REACH_CELLS."""
+    grid = OPEN.grid
+    assert not sees_wall_along(grid, (3, 5), 0) and not sees_wall_along(grid, (3, 5), 1)
+    assert sees_wall_along(grid, (1, 5), 0)  # the edge above row 0 is two cells up
+    assert sees_wall_along(grid, (3, 8), 1) and sees_wall_along(grid, (3, 1), 1)
+    walled = make_mission(["......", "......", "..#...", "......", "......", "......"])
+    assert sees_wall_along(walled.grid, (4, 2), 0) and not sees_wall_along(walled.grid, (3, 4), 0)
+
+
+def test_the_fixing_cell_is_the_nearest_that_sees_what_the_belief_lacks():
+    """Unsure along columns in the middle of an open floor: the nearest cell two from an end; unsure on both
+    axes: one that sees walls both ways, else one that sees the most needed axis; nothing near: None."""
+    grid = OPEN.grid
+    assert fixing_cell(grid, (3, 5), (1,)) == (3, 8)
+    assert fixing_cell(grid, (3, 5), (1, 0)) in {(1, 8), (5, 8)}
+    assert fixing_cell(grid, (3, 5), ()) is None
+    wide = make_mission(["." * 40] * 7)
+    assert fixing_cell(wide.grid, (3, 20), (1,)) is None  # 18 cells from either end, past FIX_SEARCH_CELLS
+    assert fixing_cell(wide.grid, (3, 20), (1, 0)) is None  # the most needed axis first: none sees columns
+    assert fixing_cell(wide.grid, (3, 20), (0, 1)) in {(1, 20), (5, 20)}  # rows at least, where nothing sees both

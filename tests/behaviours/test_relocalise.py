@@ -1,0 +1,105 @@
+"""Relocalise at a leg's end, tick by tick: a belief the key point's cell cannot confirm fetches a fix from the
+nearest cell that sees a wall along what it lacks, comes back on a leash, and fails by name when trips run out."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from py_trees.common import Status
+
+from btnav import blackboard as bb
+from btnav.behaviours import AtKeyPoint, Relocalise
+from btnav.behaviours.localise import DETOURS
+from btnav.formats.mission import Mission
+from btnav.testing import make_mission, set_pose, tick
+
+#: An open floor 7 x 10: the middle of row 3 sees no wall within two cells along either axis.
+OPEN = ["." * 10] * 7
+
+
+@pytest.fixture
+def mission() -> Mission:
+    return make_mission(OPEN, home=(3, 0), far=(3, 5))
+
+
+def arrive(cell: tuple[int, int], sd_rc_cm: tuple[float, float], fix_cm: tuple[float, float]) -> None:
+    """The robot at ``cell``'s centre, the leg's end, with that spread and driving since a fix."""
+    bb.put(bb.LEG, [(cell[0], cell[1] - 1), cell])
+    set_pose(float(cell[0]), float(cell[1]), 90.0, sd_rc_cm=sd_rc_cm)
+    bb.put(bb.FIX_CM, fix_cm)
+
+
+def sweep(reloc: Relocalise, cell: tuple[int, int], sd_rc_cm: tuple[float, float]) -> Status:
+    """Tick ``reloc`` while it sweeps, the belief turning 40° a tick at ``cell`` with that spread; its status
+    once it stops turning."""
+    theta = 90.0
+    for i in range(40):
+        theta += 40.0
+        set_pose(float(cell[0]), float(cell[1]), theta, sd_rc_cm=sd_rc_cm)
+        status = tick(reloc, heading_deg=theta % 360.0, now_s=0.05 * (i + 1))
+        if status != Status.RUNNING or bb.get(bb.MOTION).action == "stop":
+            return status
+    raise AssertionError("the sweep did not end")
+
+
+def test_unsure_where_nothing_is_in_reach_fetches_a_fix_and_comes_back_on_a_leash(mission):
+    """At (3, 5), ± 16 cm along the columns: no sweep (nothing there to meet squarely); the leg becomes the way
+    to (3, 8), two cells from the map's east edge; there, with a fresh fix, the way back, and a leash of the
+    three cells back that lets the claim count the fix fetched."""
+    reloc, at = Relocalise(mission), AtKeyPoint(mission, kp="far")
+    arrive((3, 5), (2.0, 16.0), (0.0, 0.0))
+    assert tick(at) == Status.FAILURE
+    assert tick(reloc) == Status.SUCCESS and bb.get(bb.MOTION).action == "stop"
+    assert bb.get(bb.LEG) == [(3, 5), (3, 6), (3, 7), (3, 8)]
+    assert "fetching a fix at (3, 8), 3 cells away" in bb.get(bb.EVENTS)[-1][2]
+    set_pose(3.0, 8.0, 90.0, sd_rc_cm=(2.0, 2.0))
+    bb.put(bb.FIX_CM, (0.0, 0.0))
+    assert tick(reloc) == Status.SUCCESS
+    assert bb.get(bb.LEG) == [(3, 8), (3, 7), (3, 6), (3, 5)]
+    assert bb.get(bb.FIX_LEASH) == ((3, 5), 3 * mission.cell_size_cm)
+    set_pose(3.0, 5.0, 90.0, sd_rc_cm=(3.0, 6.0))
+    bb.put(bb.FIX_CM, (200.0, 200.0))  # driven three cells since the fix: within the leash
+    assert tick(at) == Status.SUCCESS
+    bb.put(bb.FIX_CM, (300.0, 300.0))  # ... not this far
+    assert tick(at) == Status.FAILURE
+
+
+def test_at_the_fixing_cell_without_a_fresh_fix_it_sweeps_once_then_goes_back(mission):
+    """Arrived where the fix is to be had but not yet facing the wall: one sweep (the motors turn), then the
+    way back whatever the sweep found."""
+    reloc = Relocalise(mission)
+    arrive((3, 5), (2.0, 16.0), (0.0, 0.0))
+    tick(reloc)
+    set_pose(3.0, 8.0, 90.0, sd_rc_cm=(2.0, 10.0))
+    bb.put(bb.FIX_CM, (math.inf, math.inf))  # what it met on the way contradicted the belief: no fix stands
+    assert tick(reloc, heading_deg=90.0) == Status.RUNNING and "fetching a fix at (3, 8)" in reloc.feedback_message
+    assert sweep(reloc, (3, 8), (2.0, 10.0)) == Status.RUNNING  # a full turn done: stopped
+    assert bb.get(bb.LEG)[-1] == (3, 8)
+    assert tick(reloc) == Status.SUCCESS
+    assert bb.get(bb.LEG)[-1] == (3, 5) and bb.get(bb.FIX_LEASH) is not None
+
+
+def test_a_leash_ends_when_the_leg_leads_elsewhere(mission):
+    """The leash is for the trip's key point only: once a new leg leads elsewhere it is gone."""
+    reloc = Relocalise(mission)
+    bb.put(bb.FIX_LEASH, ((3, 5), 180.0))
+    arrive((3, 2), (2.0, 2.0), (0.0, 0.0))
+    bb.put(bb.LEG, [(3, 2), (3, 1), (3, 0)])
+    assert tick(reloc) == Status.SUCCESS and bb.get(bb.FIX_LEASH) is None
+
+
+def test_trips_run_out_and_the_arrival_fails_by_name(mission):
+    """A belief that stays unsure however often a fix is fetched: DETOURS trips, then two sweeps, then a named
+    failure that counts them; the visit is never claimed."""
+    reloc = Relocalise(mission)
+    for _ in range(DETOURS):
+        arrive((3, 5), (2.0, 16.0), (0.0, 0.0))
+        assert tick(reloc) == Status.SUCCESS and bb.get(bb.LEG)[-1] != (3, 5)
+        reloc.trip = None  # came back (the leg to the key point again) as unsure as before
+    arrive((3, 5), (2.0, 16.0), (0.0, 0.0))
+    for _ in range(2):  # the sweeps it then takes there do not help either
+        assert tick(reloc, heading_deg=90.0) == Status.RUNNING
+        assert sweep(reloc, (3, 5), (2.0, 16.0)) == Status.RUNNING
+    assert tick(reloc) == Status.FAILURE
+    assert bb.get(bb.FAULT).startswith("unsure at (3, 5)") and f"{DETOURS} trips for a fix" in bb.get(bb.FAULT)
