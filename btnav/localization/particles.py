@@ -4,8 +4,10 @@ The heading is one estimate shared by every particle (:class:`~btnav.localizatio
 the wheels' turn and the compass, read through the floor's offset as far as it is known). What the compass
 cannot say is how wrong that offset is here: steel bends the field from place to place. So each particle
 carries its own heading error ``psi`` (an Ornstein-Uhlenbeck walk over the distance driven, spread and
-correlation length of a floor's field) besides its position and the odometry scale of the current drive
-(body travel per wheel travel: slip, and a tyre that grips differently each time the robot sets off).
+correlation length of a floor's field; the spread learned from how far the compass and the wheels disagree
+over each drive, :class:`~btnav.localization.field.FieldSpread`) besides its position and the odometry
+scale of the current drive (body travel per wheel travel: slip, and a tyre that grips differently each time
+the robot sets off).
 Every tick:
 
 1. **Heading.** The wheels' turn, then a fresh compass reading, correct the shared heading.
@@ -43,6 +45,7 @@ import numpy as np
 from btnav.localization.beam import BeamModel
 from btnav.localization.bearings import BearingMap
 from btnav.localization.estimate import PoseEstimate
+from btnav.localization.field import FieldSpread
 from btnav.localization.heading import HeadingFilter, wrap180
 from btnav.localization.odometry import WheelOdometry
 from btnav.localization.params import LocalizationParams
@@ -121,6 +124,9 @@ class ParticleFilter:
         self._far_cm = p.range.reach_cm - p.range.max_width_cm
         self.odometry = WheelOdometry(ticks_per_cm, p.motion.track_cm)
         self.heading = HeadingFilter(self.bearings, p.compass.motor_sd_deg, p.compass.sd_deg)
+        self.field = FieldSpread(p.compass.bias_sd_deg, 100.0 * p.compass.bias_length_m, p.compass.sd_deg)
+        self._wheels_deg = 0.0  # the wheels' turn and the distance driven since the start, for ``field``
+        self._driven_cm = 0.0
         self.compass_age = ReadingAge()
         self.range_age = ReadingAge(p.range.median_of)
         self.rng = np.random.default_rng(seed)
@@ -259,9 +265,13 @@ class ParticleFilter:
         ``forward``: they drove forward (a drive that starts from a stop or a turn slips its own way)."""
         if forward and not self._forward:
             self._new_drive()
+        elif self._forward and not forward:
+            self.field.end_drive()
         self._forward = forward
         dl, dr = self.odometry.step(now_s, ticks)
         dth = math.degrees((dl - dr) / self.params.motion.track_cm)
+        self._wheels_deg += dth
+        self._driven_cm += 0.5 * abs(dl + dr)
         tick_s = now_s - self._last_s if self._last_s is not None else 0.0
         if tick_s > 0.0:
             self._rate += _RATE_GAIN * (dth / tick_s - self._rate)
@@ -341,6 +351,9 @@ class ParticleFilter:
             h.p_tt = c.sd_deg**2  # one reading's noise: the next ones average it out
             self.s[PSI] = math.sqrt(share) * self._start_sd_deg * self._normals(1, self.s.shape[1])[0]
         else:
+            if self._forward:
+                read = float(self.bearings.theta(heading_deg - pwm * h.motor))
+                self.field.observe(read, self._wheels_deg - self._rate * age.age_s, self._driven_cm)
             nu = h.correct(heading_deg, pwm, self._rate * age.age_s, (self._rate * age.age_sd_s) ** 2)
             if abs(nu) > c.reset_deg and abs(nu) > self._outlier_deg:
                 h.set(float(self.bearings.theta(heading_deg - h.bias - pwm * h.motor)))
@@ -367,7 +380,7 @@ class ParticleFilter:
             s[X] += creep * z[1]
             s[Y] += creep * z[2]
         pull = min(abs(ds) * 0.01 / c.bias_length_m, 1.0)
-        walk = math.sqrt(c.bias_sd_deg**2 * 2.0 * pull + c.bias_turn_deg**2 * turned / 90.0)
+        walk = math.sqrt(self.field.sd_deg**2 * 2.0 * pull + c.bias_turn_deg**2 * turned / 90.0)
         if walk:
             if pull:
                 s[PSI] *= 1.0 - pull
@@ -493,7 +506,7 @@ class ParticleFilter:
                 break
         out[X, got:], out[Y, got:] = cx, cy  # nothing free nearby: where the estimate is
         pick = self.rng.choice(self.w.size, n, p=self.w)
-        out[PSI] = self.params.compass.bias_sd_deg * self.rng.standard_normal(n)
+        out[PSI] = self.field.sd_deg * self.rng.standard_normal(n)
         out[K] = self.s[K, pick]
         return out
 
