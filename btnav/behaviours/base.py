@@ -70,6 +70,9 @@ SURE_SDS = 2.0
 CLAIM_FLOOR_CM = 5.0
 #: ... and a reading the map explained (a position fix) within this many cells of driving.
 FIX_CELLS = 1.5
+#: A belief spread across the way is judged against walls up to this many cells to either side (as far as
+#: SURE_SDS spreads reach): the robot may truly be there.
+BESIDE_MAX_CELLS = 4
 #: At a leg's end the robot drives on toward the cell's centre while it is further than this share of a
 #: cell from it on either axis.
 CENTRE_SHARE = 0.1
@@ -270,15 +273,23 @@ class MissionBehaviour(PortsMixin, py_trees.behaviour.Behaviour, register=False)
     def too_wide_across(self, direction: str) -> float | None:
         """The belief's spread across a run in ``direction`` (cm) when it is wider than the node's
         ``relocalise_sd_cm`` port beside a wall, too wide to hold the run's centre line; None when it is
-        narrow enough, when nothing is beside this cell or the next one to run into, or when sweeps here
-        could not narrow it (``/robot/swept_at``: drive on by what the robot has)."""
+        narrow enough, when nothing is beside this cell or the next one to run into (as far to either side as
+        ``SURE_SDS`` spreads reach, ``BESIDE_MAX_CELLS`` at most), or when sweeps here could not narrow it
+        (``/robot/swept_at``: drive on by what the robot has)."""
         sd_row, sd_col = self.get(bb.POSE_SD_RC_CM)
         across = sd_col if direction in ("forward", "backward") else sd_row
         here = self.get(bb.CELL)
         if across <= self.port("relocalise_sd_cm") or self.get(bb.SWEPT_AT) == here:
             return None
-        grid = self.mission.grid
-        beside = [step(c, turn(direction, side)) for c in (here, step(here, direction)) for side in (-1, 1)]
+        grid, size = self.mission.grid, self.mission.cell_size_cm
+        reach = min(BESIDE_MAX_CELLS, max(1, math.ceil(SURE_SDS * across / size)))  # where the robot may truly be
+        beside = []
+        for start in (here, step(here, direction)):
+            for side in (-1, 1):
+                cell = start
+                for _ in range(reach):
+                    cell = step(cell, turn(direction, side))
+                    beside.append(cell)
         if all(grid.in_bounds(c) and grid.is_free(c) for c in beside):
             return None
         return across

@@ -63,6 +63,9 @@ SEED = 0
 #: A reading the map explains is a position fix when the map put the wall within an interval this narrow
 #: (a wall met squarely; a cone grazing a wall or slipping past a corner fits almost anywhere).
 FIX_WIDTH_CM = 10.0
+#: ... and no further than this: beyond, the HC-SR04's error (the paper: unreliable past 1 m) is a large
+#: share of a cell, and a reading a whole cell off may still fit best.
+FIX_RANGE_CM = 150.0
 #: The believed cell changes once the estimate is this far past its edge: a belief that hovers on a
 #: boundary does not flicker between two cells.
 CELL_HYSTERESIS_CM = 2.0
@@ -193,7 +196,12 @@ class Localise(MissionBehaviour):
             self.readings = f.readings
             self.put(bb.RANGE_EXPECTED_CM, f.nearest_last)
             self.put(bb.RANGE_EXPLAINED, f.explained_last)
-            if f.explained_last >= EXPLAINED_MIN and f.width_last <= FIX_WIDTH_CM:  # a wall met squarely: a fix
+            if (
+                f.explained_last >= EXPLAINED_MIN
+                and f.width_last <= FIX_WIDTH_CM
+                and reading is not None
+                and reading <= FIX_RANGE_CM
+            ):  # a wall met squarely, near enough to say where the robot is to a few cm: a fix
                 rows, cols = self.get(bb.FIX_CM)  # ... of the axis the beam runs along
                 along_rows = abs((theta_deg + 90.0) % 180.0 - 90.0) < 45.0
                 self.put(bb.FIX_CM, (0.0, cols) if along_rows else (rows, 0.0))

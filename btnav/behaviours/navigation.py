@@ -14,6 +14,7 @@ from btnav.behaviours.geometry import (
     active_blocked,
     along_and_across_cm,
     distance_to_go_cm,
+    next_step,
     steer_deg,
 )
 from btnav.behaviours.ports import KEY_POINT, tunable
@@ -218,6 +219,13 @@ class Drive(MissionBehaviour):
             self.command("stop")
             self.note_obstacle(direction, now)
             self.feedback_message = f"blocked ahead of {self.get(bb.CELL)} facing {direction}: {reading:.0f} cm"
+            return Status.FAILURE
+        if (  # one ping through a person's clothes, on a step the wait can wait for: still there
+            next_step(self.get(bb.LEG), self.get(bb.CELL)) == (ahead, direction)
+            and self.recent_obstacle(direction, now) is not None
+        ):
+            self.command("stop")
+            self.feedback_message = f"blocked ahead of {self.get(bb.CELL)} facing {direction}: seen a moment ago"
             return Status.FAILURE
         if reading is None or "range" in self.get(bb.FAILING):  # the way ahead is unknown, not clear
             self.command("stop")

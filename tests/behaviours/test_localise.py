@@ -50,3 +50,37 @@ def test_a_kidnapped_robot_never_claims_what_it_did_not_visit(tmp_path, profile,
     assert result.truth is not None and result.collisions == 0
     assert result.truth["visited"] == result.visited
     assert result.status == "success" or result.reason
+
+
+class FixedReading:
+    """What the filter says about the reading it just used (the attributes Localise reads)."""
+
+    def __init__(self, explained: float, width_cm: float, contradicted: bool = False) -> None:
+        self.readings = 1
+        self.nearest_last = 100.0
+        self.explained_last = explained
+        self.width_last = width_cm
+        self.contradicted_last = contradicted
+
+
+@pytest.mark.parametrize(
+    ("reading", "explained", "width", "fixed"),
+    [
+        (90.0, 0.9, 4.0, True),  # a wall met squarely a metre ahead: a fix of the rows
+        (330.0, 0.9, 4.0, False),  # ... 3.3 m ahead: the HC-SR04's error there is a large share of a cell
+        (90.0, 0.9, 30.0, False),  # a cone grazing a wall fits almost anywhere
+        (90.0, 0.2, 4.0, False),  # not what the map predicts
+    ],
+)
+def test_only_a_near_wall_met_squarely_is_a_position_fix(reading, explained, width, fixed):
+    """``/robot/fix_cm`` restarts on the axis the beam runs along only for a reading the map explains, from a
+    wall met squarely and near (FIX_RANGE_CM); the other axis keeps counting."""
+    from btnav import blackboard as bb
+    from btnav.behaviours import Localise
+    from btnav.testing import make_mission
+
+    mission = make_mission()
+    bb.reset(mission)
+    bb.put(bb.FIX_CM, (120.0, 80.0))
+    Localise(mission)._ahead(FixedReading(explained, width), reading, 0.0)  # type: ignore[arg-type]
+    assert bb.get(bb.FIX_CM) == ((0.0, 80.0) if fixed else (120.0, 80.0))

@@ -180,3 +180,16 @@ def test_the_last_run_into_the_leg_end_is_split_when_one_drive_would_leave_the_r
     drive = Drive(mission)
     tick(drive, ticks=(0, 0), range_cm=400.0)
     assert "to (0, 3)" in drive.feedback_message
+
+
+def test_a_ping_through_a_person_seen_a_moment_ago_is_no_clear_way(mission):
+    """Someone seen 0.2 s ago on this very step (AlignHeading's look ahead), then one ping that comes back clear
+    (clothes absorb some): still blocked, FAILURE and stopped; once ECHO_HOLD_S has passed, clear is clear."""
+    set_leg((0, 0), (0, 1), (0, 2))
+    set_pose(0.0, 0.0, 90.0)
+    bb.put(bb.OBSTACLE_SEEN, ((0, 0), "right", 1.0, 1.0))
+    drive = Drive(mission)
+    assert tick(drive, ticks=(0, 0), range_cm=400.0, now_s=1.2) == Status.FAILURE and motion() == bb.STOP
+    assert "seen a moment ago" in drive.feedback_message
+    drive = Drive(mission)
+    assert tick(drive, ticks=(0, 0), range_cm=400.0, now_s=1.6) == Status.RUNNING and motion().action == "forward"

@@ -103,3 +103,15 @@ def test_trips_run_out_and_the_arrival_fails_by_name(mission):
         assert sweep(reloc, (3, 5), (2.0, 16.0)) == Status.RUNNING
     assert tick(reloc) == Status.FAILURE
     assert bb.get(bb.FAULT).startswith("unsure at (3, 5)") and f"{DETOURS} trips for a fix" in bb.get(bb.FAULT)
+
+
+def test_a_belief_wide_across_the_way_looks_for_walls_as_far_as_it_may_truly_be(mission):
+    """Driving along row 3 of the open floor: ± 20 cm across sees nothing beside (rows 2 and 4 are free), ± 100 cm
+    reaches the map's edge four rows away: too wide, stop and sweep."""
+    reloc = Relocalise(mission)
+    bb.put(bb.LEG, [(3, 5), (3, 6), (3, 7)])
+    set_pose(3.0, 5.0, 90.0, sd_rc_cm=(20.0, 2.0))
+    assert reloc.too_wide_across("right") is None
+    set_pose(3.0, 5.0, 90.0, sd_rc_cm=(100.0, 2.0))
+    assert reloc.too_wide_across("right") == pytest.approx(100.0)
+    assert tick(reloc) == Status.RUNNING and "across the way right" in reloc.feedback_message
