@@ -32,6 +32,7 @@ __all__ = [
     "MissionBehaviour",
     "claim_gaps",
     "leash_at",
+    "spread_gaps",
     "confirmed",
     "surely_in_cell",
 ]
@@ -105,12 +106,16 @@ def claim_gaps(
     """Along which axes (rows, columns) the belief falls short of a claim (see :func:`surely_in_cell`): too
     near the cell's edge for its spread, or not confirmed by a fix within ``FIX_CELLS`` (+ ``leash_cm``) of
     driving."""
-    half = 0.5 * mission.cell_size_cm
     limit = FIX_CELLS * mission.cell_size_cm + leash_cm
-    row, col = (
-        abs(o) + SURE_SDS * math.hypot(sd, CLAIM_FLOOR_CM) >= half or fix > limit
-        for o, sd, fix in zip(offset_cm, sd_rc_cm, fix_cm)
-    )
+    row, col = (wide or fix > limit for wide, fix in zip(spread_gaps(mission, offset_cm, sd_rc_cm), fix_cm))
+    return row, col
+
+
+def spread_gaps(mission: Mission, offset_cm: tuple[float, float], sd_rc_cm: tuple[float, float]) -> tuple[bool, bool]:
+    """Along which axes (rows, columns) the belief is too near the cell's edge for its spread to claim it
+    (the first half of :func:`claim_gaps`: what a sweep cannot mend where no wall is in reach)."""
+    half = 0.5 * mission.cell_size_cm
+    row, col = (abs(o) + SURE_SDS * math.hypot(sd, CLAIM_FLOOR_CM) >= half for o, sd in zip(offset_cm, sd_rc_cm))
     return row, col
 
 

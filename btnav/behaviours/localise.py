@@ -31,6 +31,7 @@ from btnav.behaviours.base import (
     claim_gaps,
     confirmed,
     leash_at,
+    spread_gaps,
     surely_in_cell,
 )
 from btnav.behaviours.geometry import fixing_cell, sees_wall_along
@@ -299,6 +300,7 @@ class Relocalise(MissionBehaviour):
         # how many this visit took (kept across the steps of a visit, unlike the sweeps).
         self.trip: tuple[Cell, Cell] | None = None
         self.trips = 0
+        self.trip_swept = False  # the trip's one sweep at its cell has begun
 
     def needed(self) -> tuple[str, str] | None:
         """Why the robot must find itself again, as (kind, words), or None."""
@@ -329,11 +331,16 @@ class Relocalise(MissionBehaviour):
             return "across", f"± {across:.0f} cm across the way {run[1]}: too wide to hold its centre line"
         return None
 
-    def unsure_axes(self) -> tuple[int, ...]:
-        """The axes (0: rows, 1: columns) along which the belief falls short of a claim, the widest first."""
-        sd_rc = self.get(bb.POSE_SD_RC_CM)
+    def unsure_axes(self, spread_only: bool = False) -> tuple[int, ...]:
+        """The axes (0: rows, 1: columns) along which the belief falls short of a claim, the widest first;
+        ``spread_only``: only those where its spread does (not a fix too long ago, which a sweep mends)."""
+        sd_rc, offset = self.get(bb.POSE_SD_RC_CM), self.get(bb.OFFSET_CM)
         leash = leash_at(self.get(bb.FIX_LEASH), self.get(bb.CELL))
-        gaps = claim_gaps(self.mission, self.get(bb.OFFSET_CM), sd_rc, self.get(bb.FIX_CM), leash)
+        gaps = (
+            spread_gaps(self.mission, offset, sd_rc)
+            if spread_only
+            else claim_gaps(self.mission, offset, sd_rc, self.get(bb.FIX_CM), leash)
+        )
         return tuple(sorted((a for a in (0, 1) if gaps[a]), key=lambda a: -sd_rc[a]))
 
     def fetch_fix(self) -> bool:
@@ -347,6 +354,7 @@ class Relocalise(MissionBehaviour):
             return False
         self.trips += 1
         self.trip = (target, here)
+        self.trip_swept = False
         self.put(bb.LEG, path)
         self.note(f"unsure at {here}: fetching a fix at {target}, {len(path) - 1} cells away")
         return True
@@ -395,20 +403,18 @@ class Relocalise(MissionBehaviour):
                 return Status.SUCCESS
             kind, why = need
             here = self.get(bb.CELL)
+            wide = self.unsure_axes(spread_only=True) if kind == "goal" and self.sweeps == 0 else ()
             if (
-                kind == "goal"
-                and self.sweeps == 0
-                and not any(sees_wall_along(self.mission.grid, here, a) for a in self.unsure_axes())
-                and self.fetch_fix()
-            ):  # no wall here along what it lacks, for a sweep to meet squarely: fetch the fix elsewhere first
+                wide and not any(sees_wall_along(self.mission.grid, here, a) for a in wide) and self.fetch_fix()
+            ):  # too wide, and no wall here along it for a sweep to meet squarely: fetch the fix elsewhere first
                 self.feedback_message = f"{why}: fetching a fix at {self.get(bb.LEG)[-1]}"
                 return Status.SUCCESS
-            if self.sweeps >= SWEEPS[kind]:
+            if self.sweeps >= SWEEPS[kind] or (kind == "fix" and self.trip_swept):
                 if kind == "across":
                     self.put(bb.SWEPT_AT, here)
                     self.feedback_message = f"still {why} after {self.sweeps} sweeps: driving on"
                     return Status.SUCCESS
-                if kind == "fix":
+                if kind == "fix":  # (a trip's one sweep, however it ended)
                     self.trip_back()
                     self.feedback_message = f"swept at {here} for a fix: back to the key point"
                     return Status.SUCCESS
@@ -421,6 +427,7 @@ class Relocalise(MissionBehaviour):
                 )
             if kind == "lost":
                 self.put(bb.SPREAD_CELLS, SPREAD_RADIUS_CELLS)
+            self.trip_swept = self.trip_swept or kind == "fix"
             self.note(why)
             self.sweeps += 1
             self.kind = kind
@@ -445,7 +452,7 @@ class Relocalise(MissionBehaviour):
             return Status.RUNNING
         if self.kind == "fix":
             self.follow_trip()  # the fix it came for: back at once
-        if self.kind != "lost" and self.needed() is None:  # the part swept so far was enough
+        if self.kind in ("goal", "across") and self.needed() is None:  # the part swept so far was enough
             self.turner = None
             self.command("stop")
             self.feedback_message = f"found itself again after {self.turned:.0f}° at {self.get(bb.CELL)}"

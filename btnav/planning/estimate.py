@@ -5,9 +5,12 @@ route's time is ``cells x cell / forward speed`` plus, for each turn, its angle 
 tolerance (the turn stops inside the band; the drive steers out the rest) at the turning speed (a U-turn
 is one turn of two quarter turns), both speeds being the robot's speed at PWM 1.0 times the mission's
 PWM. On top, every run and every turn costs ``step_s`` (the ticks in which a step starts and is judged
-done) and every turn ``settle_s`` (the wait for a fresh compass reading inside the band). Waits for
-obstacles, replans, recoveries, sweeps and the short drives of an approach come on top of that; on the
-shipped missions the simulator without a scenario lands within 20 % of the estimate.
+done) and every turn ``settle_s`` (the wait for a fresh compass reading inside the band). Each key point
+reached costs half a turn more: the sweep that confirms the belief where no wall was met squarely on the
+way (``Relocalise``; a full turn at most, stopped once the part swept was enough: half of one, on the
+shipped missions). Waits for obstacles, replans,
+recoveries, trips to fetch a fix and the short drives of an approach come on top of that; on the shipped
+missions the simulator without a scenario lands within 20 % of the estimate.
 """
 
 from __future__ import annotations
@@ -62,5 +65,6 @@ def estimate(
     made = turns(legs, facing)
     runs = sum(1 + len(turns([p], direction_between(p[0], p[1]))) for p in legs if len(p) > 1)  # straight runs
     turning = sum(max(90.0 * q - tolerance_deg, 0.0) / turn_deg_s + step_s + settle_s for q in made)
-    seconds = cells * cell_size_cm / forward_cm_s + runs * step_s + turning
+    sweeps = sum(1 for p in legs if len(p) > 1) * (180.0 / turn_deg_s + step_s + settle_s)  # half a turn a key point
+    seconds = cells * cell_size_cm / forward_cm_s + runs * step_s + turning + sweeps
     return Estimate(cells, sum(made), seconds)
