@@ -142,20 +142,13 @@ def test_replay_rebuilds_the_recorded_moment(tmp_path):
     assert "(matches)" in out.stdout and "tick 200" in out.stdout
 
 
-#: Robots the engine does not cope with yet (issue 13); strict, so the day they succeed this list shrinks.
-NOT_YET = {
-    "budget-robot.yaml": "issue 13: the budget robot believes the cafe from 33 cm outside its cell on the mall",
-}
 #: Scenarios whose sensors fail on purpose: the mission ends in a fault naming the sensor, never a collision.
 FAULTED = {"faults.yaml": "ultrasonic silent"}  # its ultrasonic is silent for 5 s
 
 
 @pytest.mark.parametrize(
     "scenario",
-    [
-        pytest.param(p, marks=pytest.mark.xfail(strict=True, reason=NOT_YET[p.name])) if p.name in NOT_YET else p
-        for p in sorted((MISSIONS / "scenarios").glob("*.yaml"))
-    ],
+    sorted((MISSIONS / "scenarios").glob("*.yaml")),
     ids=lambda p: p.name,
 )
 def test_mall_scenarios_succeed(scenario):
