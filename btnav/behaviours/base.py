@@ -106,7 +106,7 @@ def claim_gaps(
     """Along which axes (rows, columns) the belief falls short of a claim (see :func:`surely_in_cell`): too
     near the cell's edge for its spread, or not confirmed by a fix within ``FIX_CELLS`` (+ ``leash_cm``) of
     driving."""
-    limit = FIX_CELLS * mission.cell_size_cm + leash_cm
+    limit = fix_limit_cm(mission, leash_cm)
     row, col = (wide or fix > limit for wide, fix in zip(spread_gaps(mission, offset_cm, sd_rc_cm), fix_cm))
     return row, col
 
@@ -127,7 +127,12 @@ def leash_at(leash: tuple[Cell, float] | None, cell: Cell) -> float:
 def confirmed(mission: Mission, lost_s: float, fix_cm: tuple[float, float], leash_cm: float = 0.0) -> bool:
     """Whether the map fits the readings (``lost_s`` 0) and confirmed the belief on both axes within
     ``FIX_CELLS`` (+ ``leash_cm``) of driving (``fix_cm``, along rows and columns)."""
-    return lost_s == 0.0 and max(fix_cm) <= FIX_CELLS * mission.cell_size_cm + leash_cm
+    return lost_s == 0.0 and max(fix_cm) <= fix_limit_cm(mission, leash_cm)
+
+
+def fix_limit_cm(mission: Mission, leash_cm: float = 0.0) -> float:
+    """How far the robot may have driven since a position fix for the map to still confirm its belief."""
+    return FIX_CELLS * mission.cell_size_cm + leash_cm
 
 
 class MissionBehaviour(PortsMixin, py_trees.behaviour.Behaviour, register=False):

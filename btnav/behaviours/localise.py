@@ -54,7 +54,7 @@ LOST_S = 1.0
 #: A relocalisation after a kidnap spreads the belief this far around the estimate (cells).
 SPREAD_RADIUS_CELLS = 1.5
 #: Sweeps a relocalisation may take before it gives up, by why it sweeps (see :class:`Relocalise`).
-SWEEPS = {"lost": 3, "goal": 2, "across": 1, "fix": 1}
+SWEEPS = {"lost": 3, "goal": 2, "across": 1}
 #: Trips to fetch a fix a visit may take before an unsure arrival fails (see :class:`Relocalise`).
 DETOURS = 2
 #: A fix on an axis this recent (cm driven since) is what a trip to fetch one came for.
@@ -256,12 +256,13 @@ class Relocalise(MissionBehaviour):
     """SUCCESS at once when the robot knows where it is well enough for what comes next; else stop, spread
     the belief if the map no longer fits, and sweep full turns until it does.
 
-    Three reasons to sweep, each with its own number of sweeps before it gives up (:data:`SWEEPS`):
+    Four reasons to sweep, each with its own number of sweeps before it gives up (:data:`SWEEPS`; a trip's
+    ``fix``, one):
 
     - ``lost``: the map stopped fitting the readings (a kidnap, a push): FAILURE with the reason after
       the sweeps, as the robot is not where the map says it could be;
     - ``goal``: at the leg's end, near the centre, but not surely in the cell: after the sweeps (at once
-      when nothing here faces a wall along the axes it is unsure of) a trip to fetch a fix: the leg becomes
+      when its spread is too wide along an axis no wall here faces) a trip to fetch a fix: the leg becomes
       the way to the nearest cell that sees a wall along those axes (``fixing_cell``), and from there back,
       so that only the short way back is driven on the wheels alone; FAILURE with the reason once
       ``DETOURS`` trips did not do, as a visit it cannot be sure of must not be claimed;
@@ -386,6 +387,13 @@ class Relocalise(MissionBehaviour):
         if self.get(bb.CELL) == self.trip[0] and max(self.get(bb.FIX_CM)) <= fresh:
             self.trip_back()
 
+    def nothing_to_sweep_for(self, here: Cell) -> bool:
+        """Before the first sweep at a leg's end: the belief too wide along an axis that no wall faces
+        ``here`` along (a sweep would meet nothing squarely there; a fix too long ago alone, a clean sweep
+        mends)."""
+        wide = self.unsure_axes(spread_only=True)
+        return self.sweeps == 0 and bool(wide) and not any(sees_wall_along(self.mission.grid, here, a) for a in wide)
+
     def note(self, words: str) -> None:
         """An event of the mission's log."""
         self.put(bb.EVENTS, [*self.get(bb.EVENTS), (self.get(bb.NOW_S), "relocalise", words)])
@@ -403,23 +411,18 @@ class Relocalise(MissionBehaviour):
                 return Status.SUCCESS
             kind, why = need
             here = self.get(bb.CELL)
-            wide = self.unsure_axes(spread_only=True) if kind == "goal" and self.sweeps == 0 else ()
-            if (
-                wide and not any(sees_wall_along(self.mission.grid, here, a) for a in wide) and self.fetch_fix()
-            ):  # too wide, and no wall here along it for a sweep to meet squarely: fetch the fix elsewhere first
+            spent = self.trip_swept if kind == "fix" else self.sweeps >= SWEEPS[kind]  # a trip sweeps once
+            if kind == "goal" and (spent or self.nothing_to_sweep_for(here)) and self.fetch_fix():
                 self.feedback_message = f"{why}: fetching a fix at {self.get(bb.LEG)[-1]}"
                 return Status.SUCCESS
-            if self.sweeps >= SWEEPS[kind] or (kind == "fix" and self.trip_swept):
+            if spent:
                 if kind == "across":
                     self.put(bb.SWEPT_AT, here)
                     self.feedback_message = f"still {why} after {self.sweeps} sweeps: driving on"
                     return Status.SUCCESS
-                if kind == "fix":  # (a trip's one sweep, however it ended)
+                if kind == "fix":
                     self.trip_back()
                     self.feedback_message = f"swept at {here} for a fix: back to the key point"
-                    return Status.SUCCESS
-                if kind == "goal" and self.fetch_fix():
-                    self.feedback_message = f"{why}: fetching a fix at {self.get(bb.LEG)[-1]}"
                     return Status.SUCCESS
                 return self.fail_with_fault(
                     f"{'lost' if kind == 'lost' else 'unsure'} at {here}: {why} after {self.sweeps} sweeps"
@@ -427,7 +430,8 @@ class Relocalise(MissionBehaviour):
                 )
             if kind == "lost":
                 self.put(bb.SPREAD_CELLS, SPREAD_RADIUS_CELLS)
-            self.trip_swept = self.trip_swept or kind == "fix"
+            if kind == "fix":
+                self.trip_swept = True
             self.note(why)
             self.sweeps += 1
             self.kind = kind
@@ -452,7 +456,8 @@ class Relocalise(MissionBehaviour):
             return Status.RUNNING
         if self.kind == "fix":
             self.follow_trip()  # the fix it came for: back at once
-        if self.kind in ("goal", "across") and self.needed() is None:  # the part swept so far was enough
+        if self.kind == "fix" and self.trip is None or self.kind in ("goal", "across") and self.needed() is None:
+            # the part swept so far was enough
             self.turner = None
             self.command("stop")
             self.feedback_message = f"found itself again after {self.turned:.0f}° at {self.get(bb.CELL)}"

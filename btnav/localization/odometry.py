@@ -40,6 +40,16 @@ class WheelOdometry:
         self._memory.append((now_s, self._driven_cm, self._turned_deg))
         return dl, dr
 
+    @property
+    def driven_cm(self) -> float:
+        """Cm driven since the start (signed: backward counts down)."""
+        return self._driven_cm
+
+    @property
+    def turned_deg(self) -> float:
+        """Degrees turned clockwise since the start, by the encoders."""
+        return self._turned_deg
+
     def since(self, lag_s: float) -> tuple[float, float]:
         """(cm driven, degrees turned clockwise) over the last ``lag_s`` seconds, by the encoders (linear
         between the ticks; the oldest memory when ``lag_s`` reaches past it)."""

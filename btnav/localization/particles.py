@@ -125,8 +125,6 @@ class ParticleFilter:
         self.odometry = WheelOdometry(ticks_per_cm, p.motion.track_cm)
         self.heading = HeadingFilter(self.bearings, p.compass.motor_sd_deg, p.compass.sd_deg)
         self.field = FieldSpread(p.compass.bias_sd_deg, 100.0 * p.compass.bias_length_m, p.compass.sd_deg)
-        self._wheels_deg = 0.0  # the wheels' turn and the distance driven since the start, for ``field``
-        self._driven_cm = 0.0
         self.compass_age = ReadingAge()
         self.range_age = ReadingAge(p.range.median_of)
         self.rng = np.random.default_rng(seed)
@@ -270,8 +268,6 @@ class ParticleFilter:
         self._forward = forward
         dl, dr = self.odometry.step(now_s, ticks)
         dth = math.degrees((dl - dr) / self.params.motion.track_cm)
-        self._wheels_deg += dth
-        self._driven_cm += 0.5 * abs(dl + dr)
         tick_s = now_s - self._last_s if self._last_s is not None else 0.0
         if tick_s > 0.0:
             self._rate += _RATE_GAIN * (dth / tick_s - self._rate)
@@ -353,7 +349,8 @@ class ParticleFilter:
         else:
             if self._forward:
                 read = float(self.bearings.theta(heading_deg - pwm * h.motor))
-                self.field.observe(read, self._wheels_deg - self._rate * age.age_s, self._driven_cm)
+                wheels = self.odometry.turned_deg - self._rate * age.age_s  # when the reading was taken
+                self.field.observe(read, wheels, self.odometry.driven_cm)
             nu = h.correct(heading_deg, pwm, self._rate * age.age_s, (self._rate * age.age_sd_s) ** 2)
             if abs(nu) > c.reset_deg and abs(nu) > self._outlier_deg:
                 h.set(float(self.bearings.theta(heading_deg - h.bias - pwm * h.motor)))

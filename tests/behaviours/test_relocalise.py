@@ -115,3 +115,20 @@ def test_a_belief_wide_across_the_way_looks_for_walls_as_far_as_it_may_truly_be(
     set_pose(3.0, 5.0, 90.0, sd_rc_cm=(100.0, 2.0))
     assert reloc.too_wide_across("right") == pytest.approx(100.0)
     assert tick(reloc) == Status.RUNNING and "across the way right" in reloc.feedback_message
+
+
+def test_the_trip_s_sweep_stops_once_the_fix_it_came_for_is_read(mission):
+    """Sweeping at the fixing cell, a fresh fix on both axes mid-turn: the motors stop at once and the leg
+    leads back to the key point."""
+    reloc = Relocalise(mission)
+    arrive((3, 5), (2.0, 16.0), (0.0, 0.0))
+    tick(reloc)
+    set_pose(3.0, 8.0, 90.0, sd_rc_cm=(2.0, 10.0))
+    bb.put(bb.FIX_CM, (150.0, 150.0))
+    assert tick(reloc, heading_deg=90.0) == Status.RUNNING
+    set_pose(3.0, 8.0, 130.0, sd_rc_cm=(2.0, 3.0))
+    assert tick(reloc, heading_deg=130.0, now_s=0.05) == Status.RUNNING and bb.get(bb.MOTION).action != "stop"
+    bb.put(bb.FIX_CM, (0.0, 0.0))
+    set_pose(3.0, 8.0, 170.0, sd_rc_cm=(2.0, 3.0))
+    assert tick(reloc, heading_deg=170.0, now_s=0.1) == Status.RUNNING and bb.get(bb.MOTION) == bb.STOP
+    assert bb.get(bb.LEG)[-1] == (3, 5) and bb.get(bb.FIX_LEASH) == ((3, 5), 3 * mission.cell_size_cm)
