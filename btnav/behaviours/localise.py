@@ -67,6 +67,9 @@ FIX_WIDTH_CM = 10.0
 #: ... and no further than this: beyond, the HC-SR04's error (the paper: unreliable past 1 m) is a large
 #: share of a cell, and a reading a whole cell off may still fit best.
 FIX_RANGE_CM = 150.0
+#: ... and only along the axis the beam runs within this of: a wall met squarely by a beam further off its
+#: axis may be the other axis's wall (a beam at 45 deg to a side wall says nothing of how far along it).
+FIX_AXIS_DEG = 30.0
 #: The believed cell changes once the estimate is this far past its edge: a belief that hovers on a
 #: boundary does not flicker between two cells.
 CELL_HYSTERESIS_CM = 2.0
@@ -74,6 +77,12 @@ CELL_HYSTERESIS_CM = 2.0
 SPEED_S = 0.25
 #: How far one stop's roll-on moves the learned roll-on (a running average over a few stops).
 ROLL_GAIN = 0.3
+
+
+def _with(fix: tuple[float, float], axes: tuple[int, ...], value: float) -> tuple[float, float]:
+    """``/robot/fix_cm`` with ``axes`` (0: rows, 1: columns) set to ``value``."""
+    rows, cols = fix
+    return (value if 0 in axes else rows, value if 1 in axes else cols)
 
 
 def make_filter(mission: Mission) -> ParticleFilter:
@@ -143,6 +152,7 @@ class Localise(MissionBehaviour):
         self.last_action = "stop"
         self.rolling: tuple[int, int] | None = None  # the counts when the motors last stopped from a drive
         self.last_ticks: tuple[int, int] | None = None
+        self.still_reading: float | None = None  # the last reading judged while standing (None: moving)
 
     def update(self) -> Status:
         now = self.get(bb.NOW_S)
@@ -177,11 +187,11 @@ class Localise(MissionBehaviour):
             self.put(bb.CELL, cell)  # (an estimate in a wall keeps the last free cell)
             r, c = cell
         self.put(bb.OFFSET_CM, ((est.row - r) * size, (est.col - c) * size))
-        self._ahead(f, reading, est.theta_deg)
+        self._ahead(f, reading, est.theta_deg, motion.action == "stop")
         self.put(bb.RANGE_USED, f.readings)
         self._speeds(now, ticks, est.theta_deg)
         self._roll(motion.action, ticks)
-        lost = est.fit < LOST_FIT or self.contradicted >= LOST_STREAK
+        lost = est.fit < LOST_FIT or self.contradicted >= LOST_STREAK or f.aliased is not None
         self.lost_since = (self.lost_since or now) if lost else None
         self.put(bb.LOST_S, 0.0 if self.lost_since is None else now - self.lost_since)
         self.feedback_message = (
@@ -190,31 +200,40 @@ class Localise(MissionBehaviour):
         )
         return Status.SUCCESS
 
-    def _ahead(self, f: ParticleFilter, reading: float | None, theta_deg: float) -> None:
+    def _ahead(self, f: ParticleFilter, reading: float | None, theta_deg: float, standing: bool) -> None:
         """Whether the static map explains the reading ahead (a position fix, along the axis the beam runs
-        along at ``theta_deg``) or not (an obstacle)."""
+        along at ``theta_deg``) or not (an obstacle). ``standing``: the motors are stopped, when a robot may
+        be carried off (a fresh reading the map does not explain then voids the fixes of its axis, even
+        one the filter does not use: the robot may be somewhere else)."""
+        off_rows = abs((theta_deg + 90.0) % 180.0 - 90.0)  # degrees between the beam and the rows' axis
+        along = 0 if off_rows <= FIX_AXIS_DEG else 1 if off_rows >= 90.0 - FIX_AXIS_DEG else None
+        fresh = standing and reading is not None and reading != self.still_reading and f.in_reach(reading)
+        self.still_reading = reading if standing else None
+        explained: float | None = None
         if f.readings != self.readings:  # the filter used this very reading: reuse its figures
             self.readings = f.readings
+            explained = f.explained_last
             self.put(bb.RANGE_EXPECTED_CM, f.nearest_last)
-            self.put(bb.RANGE_EXPLAINED, f.explained_last)
+            self.put(bb.RANGE_EXPLAINED, explained)
             if (
-                f.explained_last >= EXPLAINED_MIN
+                explained >= EXPLAINED_MIN
                 and f.width_last <= FIX_WIDTH_CM
                 and reading is not None
                 and reading <= FIX_RANGE_CM
-            ):  # a wall met squarely, near enough to say where the robot is to a few cm: a fix
-                rows, cols = self.get(bb.FIX_CM)  # ... of the axis the beam runs along
-                along_rows = abs((theta_deg + 90.0) % 180.0 - 90.0) < 45.0
-                self.put(bb.FIX_CM, (0.0, cols) if along_rows else (rows, 0.0))
+                and along is not None
+            ):  # a wall met squarely, near enough to say where the robot is to a few cm: a fix of that axis
+                self.put(bb.FIX_CM, _with(self.get(bb.FIX_CM), (along,), 0.0))
             elif f.contradicted_last:  # the map says the belief is wrong: no fix stands until the next one
                 self.put(bb.FIX_CM, (math.inf, math.inf))
             self.contradicted = self.contradicted + 1 if f.contradicted_last else 0
-        elif reading is None or reading >= self.mission.behaviour.obstacle_range_cm:
-            self.put(bb.RANGE_EXPLAINED, 1.0)  # nothing the robot would stop for
-        else:
+        elif reading is not None and (fresh or reading < self.mission.behaviour.obstacle_range_cm):
             expected, explained = f.ahead(reading)
             self.put(bb.RANGE_EXPECTED_CM, expected)
             self.put(bb.RANGE_EXPLAINED, explained)
+        else:
+            self.put(bb.RANGE_EXPLAINED, 1.0)  # nothing the robot would stop for
+        if fresh and explained is not None and explained < EXPLAINED_MIN:
+            self.put(bb.FIX_CM, _with(self.get(bb.FIX_CM), (0, 1) if along is None else (along,), math.inf))
 
     def _speeds(self, now: float, ticks: tuple[int, int] | None, theta: float) -> None:
         """Wheel speed (cm/s, from the encoders) and turn rate (deg/s, from the belief), smoothed; the distance
@@ -302,11 +321,16 @@ class Relocalise(MissionBehaviour):
         self.trip: tuple[Cell, Cell] | None = None
         self.trips = 0
         self.trip_swept = False  # the trip's one sweep at its cell has begun
+        self.finding = False  # the belief was spread since the map stopped fitting, and has not narrowed yet
 
     def needed(self) -> tuple[str, str] | None:
         """Why the robot must find itself again, as (kind, words), or None."""
         if self.get(bb.LOST_S) >= LOST_S:
             return "lost", "the map stopped fitting the readings"
+        sd = self.get(bb.POSE_SD_CM)
+        if self.finding and sd > self.port("relocalise_sd_cm"):  # a sweep after the spread did not narrow it
+            return "lost", f"still ± {sd:.0f} cm since the map stopped fitting the readings"
+        self.finding = False
         run = self.run_from_here()
         leg, here = self.get(bb.LEG), self.get(bb.CELL)
         if self.trip is not None and here == self.trip[0] and run is None:
@@ -428,8 +452,9 @@ class Relocalise(MissionBehaviour):
                     f"{'lost' if kind == 'lost' else 'unsure'} at {here}: {why} after {self.sweeps} sweeps"
                     + (f" and {self.trips} trips for a fix" if kind == "goal" and self.trips else "")
                 )
-            if kind == "lost":
+            if kind == "lost" and self.get(bb.LOST_S) >= LOST_S:
                 self.put(bb.SPREAD_CELLS, SPREAD_RADIUS_CELLS)
+                self.finding = True
             if kind == "fix":
                 self.trip_swept = True
             self.note(why)

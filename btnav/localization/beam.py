@@ -14,6 +14,7 @@ what "the map explains this reading" means: a position fix, not an obstacle.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -37,23 +38,25 @@ class BeamModel:
         self._lam = 1.0 / noise.short_scale_cm
         self._edge = noise.reach_cm - noise.max_width_cm
 
-    def spread_cm(self, z: float) -> float:
-        """The noise of a reading ``z`` of the map: the datasheet's, growing past the trusted range."""
+    def spread_cm(self, z: Any) -> Any:
+        """The noise of a reading ``z`` of the map (a float, or an array of them): the datasheet's, growing
+        past the trusted range."""
         n = self.noise
-        far = max(z - n.trusted_cm, 0.0) * n.far_sd_per_cm
-        return math.sqrt(n.sd_cm**2 + far * far)
+        far = np.maximum(z - n.trusted_cm, 0.0) * n.far_sd_per_cm
+        return np.sqrt(n.sd_cm**2 + far * far)
 
-    def terms(self, lo: np.ndarray, hi: np.ndarray, z: float) -> tuple[np.ndarray, np.ndarray, float]:
-        """``(hit, other, peak)`` densities of reading ``z`` per predicted interval ``[lo, hi]``: ``hit + other``
-        is the likelihood; ``peak`` is what ``hit`` is for a reading inside its interval."""
-        z = min(z, self.noise.reach_cm)
+    def terms(self, lo: np.ndarray, hi: np.ndarray, z: Any) -> tuple[np.ndarray, np.ndarray, Any]:
+        """``(hit, other, peak)`` densities of reading ``z`` per predicted interval ``[lo, hi]`` (``z`` one float
+        for every interval, or an array of readings broadcast against them): ``hit + other`` is the
+        likelihood; ``peak`` is what ``hit`` is for a reading inside its interval."""
+        z = np.minimum(z, self.noise.reach_cm)
         sd = self.spread_cm(z)
         peak = self._hit / sd
         out = np.maximum(lo - z, 0.0) + np.maximum(z - hi, 0.0)
         hit = np.where(lo < self._edge, peak * np.exp((-0.5 / (sd * sd)) * (out * out)), 0.0)
         lam = self._lam
-        short = np.where(z < lo, (self._short * lam * math.exp(-lam * z)) / (1.0 - np.exp(-lam * lo) + 1e-9), 0.0)
-        flat = self._rand + (self._max if z >= self._edge else 0.0)
+        short = np.where(z < lo, (self._short * lam * np.exp(-lam * z)) / (1.0 - np.exp(-lam * lo) + 1e-9), 0.0)
+        flat = self._rand + np.where(z >= self._edge, self._max, 0.0)
         return hit, short + flat, peak
 
     def likelihood(self, lo: np.ndarray, hi: np.ndarray, z: float) -> np.ndarray:

@@ -77,10 +77,16 @@ class FilterParams:
     alpha_slow: float = 0.002  #: long-term average of how well readings fit (augmented MCL's w_slow)
     alpha_fast: float = 0.1  #: short-term average (w_fast); the estimate's fit is fast over slow
     recovery_radius_cells: float = 1.5  #: ``spread`` draws particles within this of the estimate
+    alias_windows: tuple[int, ...] = (12, 24, 48)  #: the alias check weighs the newest this many readings ...
+    alias_every: int = 2  #: ... every this many readings ...
+    alias_unexplained: int = 2  #: ... when at least this many of the 48 the map did not explain ...
+    alias_sd_cm: float = 15.0  #: ... and the belief is spread less than this (a wider one holds both) ...
+    alias_nats: float = 10.0  #: ... and a belief a cell off that explains them better by this much wins
     sub: int = 8  #: range table lattice: points per cell side (7.6 cm on 2 ft cells)
     bins: int = 288  #: range table headings (1.25 deg)
     table_cells: int = 192  #: range table: cells kept (least recently used dropped)
-    fill_budget_rays: int = 1000  #: range table: rays cast in one tick at most (about 0.6 ms here)
+    fill_budget_rays: int = 1000  #: range table: rays cast in one tick at most (about 0.6 ms here) ...
+    fill_budget_spread_rays: int = 8000  #: ... while the belief is spread (a relocalisation: blind without it)
 
 
 @dataclass(frozen=True)

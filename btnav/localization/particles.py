@@ -50,6 +50,7 @@ from btnav.localization.heading import HeadingFilter, wrap180
 from btnav.localization.odometry import WheelOdometry
 from btnav.localization.params import LocalizationParams
 from btnav.localization.ranges import RangeTable
+from btnav.localization.rays import cast_faces
 from btnav.localization.timing import ReadingAge
 from btnav.planning.raycast import cone_offsets
 
@@ -71,6 +72,8 @@ _DRIVE_PINNED, _DRIVE_LEARN = 0.5, 0.3
 #: ... and kept between these spreads (a robot whose drives agree still slips a little; none slips wildly).
 _DRIVE_SD_MIN, _DRIVE_SD_MAX = 0.01, 0.10
 X, Y, PSI, K = range(4)
+#: The belief itself and the eight beliefs one cell off (rows, columns), for the alias check.
+_NEIGHBOURS = np.array([(0, 0), (1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)], dtype=float)
 
 
 def kld_count(bins: int, err: float, z: float) -> int:
@@ -110,10 +113,11 @@ class ParticleFilter:
         self._max_x = self.cols * self.cell_cm - _EDGE_CM
         self._max_y = self.rows * self.cell_cm - _EDGE_CM
         self.bearings = BearingMap(bearings)
+        self._cone = np.array(cone_offsets(cone_deg, self.cell_cm, p.range.reach_cm))
         self.table = table or RangeTable(
             self.blocked,
             self.cell_cm,
-            cone_offsets(cone_deg, self.cell_cm, p.range.reach_cm),
+            self._cone.tolist(),
             reach_cm=p.range.reach_cm,
             sub=p.filter.sub,
             bins=p.filter.bins,
@@ -159,6 +163,17 @@ class ParticleFilter:
         self._drive_var = m.drive_sd**2  # how much one drive's scale differs from the robot's, learned
         self._drawn_var = 0.0  # the spread the current drive's scale was drawn with
         self._cached: PoseEstimate | None = None
+        # The last readings weighed, with the believed pose each was read from (x, y, heading, range, 1 where
+        # the map did not explain it), for the alias check; how many were recorded since the belief was set;
+        # each one's log-likelihood from the believed pose and the eight one cell off, once computed.
+        window = max(p.filter.alias_windows)
+        self._recent = np.zeros((5, window))
+        self._recorded = 0
+        self._scores = np.zeros((_NEIGHBOURS.shape[0], window))
+        self._scored = np.zeros(window, dtype=bool)
+        #: (rows, columns) by which a belief one cell off explains the recent readings far better than this
+        #: one (the robot was carried, or its odometry slipped a cell): None until the check finds one
+        self.aliased: tuple[int, int] | None = None
 
     @property
     def n(self) -> int:
@@ -190,6 +205,7 @@ class ParticleFilter:
         self._start_sd_deg = sd_deg
         self._last_heading = None
         self.w_slow = self.w_fast = 0.0
+        self._forget_recent()
 
     def spread(self, radius_cells: float | None = None) -> None:
         """Redraw the belief over ``radius_cells`` (default ``recovery_radius_cells``) around the estimate:
@@ -198,6 +214,12 @@ class ParticleFilter:
         radius = f.recovery_radius_cells if radius_cells is None else radius_cells
         self._set(self._draw(f.n_max, self.estimate(), radius))
         self.w_slow = self.w_fast = 0.0
+        self._forget_recent()
+
+    def _forget_recent(self) -> None:
+        """The recent readings were judged against a belief that is no more: the alias check starts over."""
+        self._recorded = 0
+        self.aliased = None
 
     def estimate(self) -> PoseEstimate:
         """The weighted mean pose and its spread (sd along the worst axis), in cell units."""
@@ -225,6 +247,10 @@ class ParticleFilter:
             cov_cm2=(syy, sxx, sxy),
         )
         return self._cached
+
+    def in_reach(self, range_cm: float) -> bool:
+        """Whether ``range_cm`` is a reading of something, not the sensor's reach (a lost echo, nothing there)."""
+        return range_cm < self._far_cm
 
     def explained(self, range_cm: float) -> float:
         """Probability that the static map explains ``range_cm`` read now (a position fix, not an obstacle)."""
@@ -274,7 +300,7 @@ class ParticleFilter:
         self._last_s = now_s
         moving = bool(dl or dr)
         new_heading = self.compass_age.observe(heading_deg, tick_s, moving)
-        in_reach = range_cm if range_cm is not None and range_cm < self._far_cm else None  # not clamped
+        in_reach = range_cm if range_cm is not None and self.in_reach(range_cm) else None  # not clamped
         new_range = self.range_age.observe(in_reach, tick_s, moving)
         h = self.heading
         before = h.theta
@@ -302,6 +328,8 @@ class ParticleFilter:
             self._last_range_s = now_s
             self._since_range = (0.0, 0.0)
             self._normalise()
+            if self._recorded >= f.alias_windows[0] and self._recorded % f.alias_every == 0:
+                self._check_alias()
 
     def _new_drive(self) -> None:
         """A drive from a stop or a turn: what the last drive taught about the scale (the robot's, and how
@@ -397,7 +425,10 @@ class ParticleFilter:
             rad = th * _DEG
             x = np.minimum(np.maximum(x - driven * np.sin(rad), _EDGE_CM), self._max_x)
             y = np.minimum(np.maximum(y + driven * np.cos(rad), _EDGE_CM), self._max_y)
-        lo, hi, valid = self.table.expected(x, y, wrap360(th), self.params.filter.fill_budget_rays)
+        f = self.params.filter
+        wide = self.n > 2 * f.n_min  # KLD sampling says the belief is wide: a relocalisation needs the table
+        budget = f.fill_budget_spread_rays if wide else f.fill_budget_rays
+        lo, hi, valid = self.table.expected(x, y, wrap360(th), budget)
         return lo, hi, self.w if valid is None else np.where(valid, self.w, 0.0)
 
     def _range(self, range_cm: float) -> None:
@@ -416,7 +447,11 @@ class ParticleFilter:
         self.width_last = float(w @ (hi - lo)) * norm
         self.readings += 1
         too_near = self._too_near(range_cm, nearest)
-        self.contradicted_last = not too_near and self.explained_last < 0.5
+        # Unexplained and nearer than the walls the map puts ahead: something the map lacks (a person, a
+        # box), even where the far reading's noise leaves it short of too near; only a longer one contradicts.
+        unexpected = self.explained_last < 0.5 and range_cm < nearest
+        self.contradicted_last = self.explained_last < 0.5 and not unexpected
+        self._record(range_cm, norm, too_near or self.explained_last < 0.5)
         if too_near:
             # Weighed, such a reading pulls the belief (and the heading) to wherever a wall grazes the cone
             # that near, and the person is then "explained"; so it weighs nothing here, and the behaviours
@@ -424,13 +459,84 @@ class ParticleFilter:
             # thinks) still takes it.
             self.explained_last = 0.0
             return
-        # How well the reading fits, as a share of a perfect hit.
-        fit = float(w @ (like / (peak + other))) * norm
-        self.w_slow = fit if self.w_slow == 0.0 else self.w_slow + f.alpha_slow * (fit - self.w_slow)
-        self.w_fast = fit if self.w_fast == 0.0 else self.w_fast + f.alpha_fast * (fit - self.w_fast)
+        if not unexpected:  # how well the reading fits, as a share of a perfect hit (a box is no misfit)
+            fit = float(w @ (like / (peak + other))) * norm
+            self.w_slow = fit if self.w_slow == 0.0 else self.w_slow + f.alpha_slow * (fit - self.w_slow)
+            self.w_fast = fit if self.w_fast == 0.0 else self.w_fast + f.alpha_fast * (fit - self.w_fast)
         if w is not self.w:  # entries the table could not fill this tick: neither evidence for nor against
             like = np.where(w > 0.0, like, total * norm)
         self.w = self.w * like
+
+    def _record(self, range_cm: float, norm: float, unexplained: bool) -> None:
+        """Keep a reading with the believed pose it was read from, for the alias check."""
+        s, w = self.s, self.w
+        k = self._recorded % self._recent.shape[1]
+        self._scored[k] = False
+        self._recent[:, k] = (
+            float(s[X] @ w) * norm,
+            float(s[Y] @ w) * norm,
+            self.heading.theta + float(s[PSI] @ w) * norm,
+            range_cm,
+            float(unexplained),
+        )
+        self._recorded += 1
+
+    def _check_alias(self) -> None:
+        """Weigh the recent readings, from the poses believed when each was read, against the same poses one
+        cell off in each of the eight directions (the likelihood of each belief under the beam model, each
+        reading's cone cast once: the range table holds only the cells the particles are in). A belief
+        carried a cell off by a kidnap or a slip sees walls nearer than it thinks, takes them for people and
+        never corrects itself: only the readings as a whole can say. Sets ``aliased`` when a neighbour
+        explains the newest ``alias_windows`` readings (any of those counts: the readings before a kidnap
+        speak for the old belief) better by ``alias_nats`` (a person explains a bearing or two; the map a
+        cell off must explain most of them). Only while the map left some of them unexplained
+        (``alias_unexplained``) and the belief is tight (a wide one holds its neighbours)."""
+        f = self.params.filter
+        size = self._recent.shape[1]
+        n = min(self._recorded, size)
+        newest = (self._recorded - 1 - np.arange(n)) % size  # ring positions, newest first
+        if self._recent[4, newest].sum() < f.alias_unexplained or self.estimate().sd_cm > f.alias_sd_cm:
+            return
+        todo = newest[~self._scored[newest]]
+        if todo.size:
+            self._scores[:, todo] = self._neighbour_scores(self._recent[:, todo])
+            self._scored[todo] = True
+        gain = np.cumsum(self._scores[1:, newest] - self._scores[0, newest], axis=1)  # (shift, window length)
+        for length in f.alias_windows:
+            if length <= n and gain[:, length - 1].max() >= f.alias_nats:
+                best = int(np.argmax(gain[:, length - 1])) + 1
+                self.aliased = (int(_NEIGHBOURS[best, 0]), int(_NEIGHBOURS[best, 1]))
+                return
+
+    def _neighbour_scores(self, rec: np.ndarray) -> np.ndarray:
+        """Log-likelihood of each recorded reading (columns of ``rec``) from its believed pose shifted by each
+        of ``_NEIGHBOURS`` (rows); the cone cast as the range table does (every wall in it; the nearest
+        that echoes)."""
+        r, cs = self.params.range, self.cell_cm
+        x = rec[X][None, :] + cs * _NEIGHBOURS[:, 1:2]  # (shift, reading)
+        y = rec[Y][None, :] + cs * _NEIGHBOURS[:, 0:1]
+        off_map = (x < 0.0) | (x > self._max_x) | (y < 0.0) | (y > self._max_y)
+        shape = (*x.shape, self._cone.size)  # (shift, reading, ray)
+        d, square = cast_faces(
+            self.blocked,
+            cs,
+            np.broadcast_to(x[:, :, None], shape),
+            np.broadcast_to(y[:, :, None], shape),
+            np.broadcast_to(rec[2][None, :, None] + self._cone, shape),
+            r.reach_cm,
+        )
+        d = np.minimum(d, r.reach_cm).reshape(shape)
+        echoes = square.reshape(shape) >= math.sin(math.radians(r.grazing_deg))
+        lo = d.min(axis=2)
+        hi = np.where(echoes, d, r.reach_cm).min(axis=2)
+        hit, other, _ = self.beam.terms(lo, hi, rec[3][None, :])
+        like = hit + other
+        inside = self.blocked[
+            np.clip((y * (1.0 / cs)).astype(np.intp), 0, self.rows - 1),
+            np.clip((x * (1.0 / cs)).astype(np.intp), 0, self.cols - 1),
+        ]
+        like[inside | off_map] *= _IN_WALL  # no belief puts the robot inside a wall
+        return np.log(like)
 
     def _sd_along_cm(self) -> float:
         """The spread of the believed position along the heading (cm): how unsure the belief is of the range

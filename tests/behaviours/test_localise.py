@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import pytest
@@ -27,9 +28,10 @@ def kidnapped(tmp_path: Path, profile: str, at_s: float, cell: tuple[int, int], 
 
 
 def test_a_robot_carried_one_cell_notices_and_recovers(tmp_path):
-    """Carried from (7, 7) to (7, 6) while it stands: it finds itself again (the trace shows "the map stopped
-    fitting", then a sweep) and truly succeeds."""
-    result = kidnapped(tmp_path, "ideal", 17.0, (7, 6), seed=2)
+    """Carried from (7, 7) to (7, 6) as it stops there: it finds itself again (the trace shows "the map
+    stopped fitting", then a sweep) and truly succeeds. (Carried on the very tick a sweep ends, when the claim
+    is made on the readings before, it would claim c: no reading could have told it.)"""
+    result = kidnapped(tmp_path, "ideal", 16.0, (7, 6), seed=2)
     assert result.status == "success" and result.truth is not None and result.collisions == 0
     assert len(result.truth["visited"]) == len(result.visited)
 
@@ -62,19 +64,30 @@ class FixedReading:
         self.width_last = width_cm
         self.contradicted_last = contradicted
 
+    def in_reach(self, range_cm: float) -> bool:
+        return range_cm < 395.0
+
+    def ahead(self, range_cm: float) -> tuple[float, float]:
+        return self.nearest_last, self.explained_last
+
 
 @pytest.mark.parametrize(
-    ("reading", "explained", "width", "fixed"),
+    ("reading", "explained", "width", "theta", "fix"),
     [
-        (90.0, 0.9, 4.0, True),  # a wall met squarely a metre ahead: a fix of the rows
-        (330.0, 0.9, 4.0, False),  # ... 3.3 m ahead: the HC-SR04's error there is a large share of a cell
-        (90.0, 0.9, 30.0, False),  # a cone grazing a wall fits almost anywhere
-        (90.0, 0.2, 4.0, False),  # not what the map predicts
+        (90.0, 0.9, 4.0, 0.0, (0.0, 80.0)),  # a wall met squarely a metre ahead: a fix of the rows
+        (90.0, 0.9, 4.0, 200.0, (0.0, 80.0)),  # ... behind, 20 deg off the rows' axis: still the rows
+        (90.0, 0.9, 4.0, 280.0, (120.0, 0.0)),  # ... to the left: a fix of the columns
+        (90.0, 0.9, 4.0, 43.0, (120.0, 80.0)),  # ... half way between: the wall may be either axis's
+        (330.0, 0.9, 4.0, 0.0, (120.0, 80.0)),  # 3.3 m ahead: the HC-SR04's error there is a large share of a cell
+        (90.0, 0.9, 30.0, 0.0, (120.0, 80.0)),  # a cone grazing a wall fits almost anywhere
+        (90.0, 0.2, 4.0, 0.0, (120.0, 80.0)),  # not what the map predicts
     ],
 )
-def test_only_a_near_wall_met_squarely_is_a_position_fix(reading, explained, width, fixed):
-    """``/robot/fix_cm`` restarts on the axis the beam runs along only for a reading the map explains, from a
-    wall met squarely and near (FIX_RANGE_CM); the other axis keeps counting."""
+def test_only_a_near_wall_met_squarely_is_a_position_fix(reading, explained, width, theta, fix):
+    """``/robot/fix_cm`` restarts on the axis the beam runs along (within FIX_AXIS_DEG of it) only for a
+    reading the map explains, from a wall met squarely and near (FIX_RANGE_CM); the other axis keeps
+    counting. A beam at 45 deg to the walls fixes neither: the wall it meets may be the side wall, which
+    says nothing of how far along the robot is."""
     from btnav import blackboard as bb
     from btnav.behaviours import Localise
     from btnav.testing import make_mission
@@ -82,5 +95,27 @@ def test_only_a_near_wall_met_squarely_is_a_position_fix(reading, explained, wid
     mission = make_mission()
     bb.reset(mission)
     bb.put(bb.FIX_CM, (120.0, 80.0))
-    Localise(mission)._ahead(FixedReading(explained, width), reading, 0.0)  # type: ignore[arg-type]
-    assert bb.get(bb.FIX_CM) == ((0.0, 80.0) if fixed else (120.0, 80.0))
+    Localise(mission)._ahead(FixedReading(explained, width), reading, theta, False)  # type: ignore[arg-type]
+    assert bb.get(bb.FIX_CM) == fix
+
+
+@pytest.mark.parametrize(
+    ("standing", "explained", "fix"),
+    [(True, 0.1, (math.inf, 80.0)), (True, 0.9, (120.0, 80.0)), (False, 0.1, (120.0, 80.0))],
+)
+def test_standing_a_reading_the_map_does_not_explain_voids_the_fix_of_its_axis(standing, explained, fix):
+    """A robot may be carried off while it stands (never while it drives): a fresh reading standing that the
+    map does not explain, even one the filter does not use (too soon after the last), voids the fix of the
+    axis the beam runs along, so no key point is claimed on fixes from where it stood before."""
+    from btnav import blackboard as bb
+    from btnav.behaviours import Localise
+    from btnav.testing import make_mission
+
+    mission = make_mission()
+    bb.reset(mission)
+    bb.put(bb.FIX_CM, (120.0, 80.0))
+    loc = Localise(mission)
+    seen = FixedReading(explained, 4.0)
+    loc.readings = seen.readings  # the filter did not use this reading
+    loc._ahead(seen, 150.0, 0.0, standing)  # type: ignore[arg-type]
+    assert bb.get(bb.FIX_CM) == fix

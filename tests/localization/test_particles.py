@@ -8,6 +8,7 @@ import numpy as np
 
 from btnav.formats.scenario import SimRobotConfig
 from btnav.localization.particles import ParticleFilter, kld_count
+from btnav.motion import Motion
 from tests.localization.drive import CELL, LOOP, drive, room_mission
 
 MISSION = room_mission()
@@ -83,3 +84,55 @@ def test_kld_count_grows_with_the_bins() -> None:
     """More occupied bins need more particles."""
     counts = [kld_count(k, 0.05, 2.326) for k in (1, 2, 10, 100, 1000)]
     assert counts == sorted(counts) and counts[0] == 1
+
+
+def open_floor_filter() -> ParticleFilter:
+    """A filter in the middle of a floor 15 cells square with a wall along its top edge only."""
+    blocked = np.zeros((15, 15), dtype=bool)
+    blocked[0, :] = True
+    return ParticleFilter(blocked, CELL, [0.0, 90.0, 180.0, 270.0], MISSION.ticks_per_cell / CELL, seed=3)
+
+
+def test_a_far_box_the_map_lacks_is_no_contradiction() -> None:
+    """Facing open floor (nothing within the sensor's reach), readings of a box 3.7 m off are nearer than
+    the map puts anything: neither a contradiction nor a misfit, however far the reading's noise reaches."""
+    f = open_floor_filter()
+    f.reset(7.0, 7.0, 90.0)
+    for t in range(40):
+        f.update(1.1 * t, (0, 0), 90.0, 370.0 + t % 2)
+        assert not f.contradicted_last
+    assert f.readings > 10
+    assert f.estimate().fit == 1.0
+
+
+def test_a_reading_longer_than_the_wall_contradicts() -> None:
+    """Facing the wall 1.8 m ahead, a reading of 3 m is what no person makes: the map contradicts it."""
+    f = open_floor_filter()
+    f.reset(3.0, 7.0, 0.0)
+    f.update(0.0, (0, 0), 0.0, 300.0)
+    f.update(1.1, (0, 0), 0.0, 301.0)
+    assert f.contradicted_last
+
+
+def sweep(belief: tuple[float, float]) -> ParticleFilter:
+    """A filter that believes the robot stands at ``belief`` while it truly turns twice round in place at
+    (4, 2) of the room, just below a pillar."""
+    mission = room_mission(start=(4, 2))
+    f = ParticleFilter(mission.grid.blocked, CELL, [350.0, 80.0, 170.0, 260.0], mission.ticks_per_cell / CELL, seed=3)
+    f.reset(*belief, 0.0)
+    for fr in drive(mission, [(Motion("right", 0.3), 8.0)]):
+        f.update(fr.t, fr.ticks, fr.heading, fr.range_cm)
+    return f
+
+
+def test_a_belief_a_cell_off_is_found_out() -> None:
+    """Believing itself a cell further from the pillar than it is, the robot reads the pillar nearer than
+    the map puts anything and takes it for a person, so the belief never mends itself; the readings of a
+    sweep as a whole say it is a cell off, and which way."""
+    f = sweep((5.0, 2.0))
+    assert f.aliased == (-1, 0)
+
+
+def test_a_belief_in_the_right_cell_is_not_doubted() -> None:
+    """The same sweep from the belief that is right raises no doubt."""
+    assert sweep((4.0, 2.0)).aliased is None
