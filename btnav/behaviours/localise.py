@@ -328,7 +328,7 @@ class Relocalise(MissionBehaviour):
         if self.get(bb.LOST_S) >= LOST_S:
             return "lost", "the map stopped fitting the readings"
         sd = self.get(bb.POSE_SD_CM)
-        if self.finding and sd > self.port("relocalise_sd_cm"):  # a sweep after the spread did not narrow it
+        if self.finding and sd > self.port("relocalise_sd_cm"):  # the sweep after the spread did not narrow it
             return "lost", f"still ± {sd:.0f} cm since the map stopped fitting the readings"
         self.finding = False
         run = self.run_from_here()
@@ -440,8 +440,11 @@ class Relocalise(MissionBehaviour):
                 self.feedback_message = f"{why}: fetching a fix at {self.get(bb.LEG)[-1]}"
                 return Status.SUCCESS
             if spent:
-                if kind == "across":
+                if kind == "across" or kind == "lost" and self.get(bb.LOST_S) < LOST_S:
+                    # The map fits, but the sweeps could not narrow the belief: nothing within reach says
+                    # more here, and nothing near to run into; the claims and the way ahead will ask again.
                     self.put(bb.SWEPT_AT, here)
+                    self.finding = False
                     self.feedback_message = f"still {why} after {self.sweeps} sweeps: driving on"
                     return Status.SUCCESS
                 if kind == "fix":

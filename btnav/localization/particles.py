@@ -171,6 +171,9 @@ class ParticleFilter:
         self._recorded = 0
         self._scores = np.zeros((_NEIGHBOURS.shape[0], window))
         self._scored = np.zeros(window, dtype=bool)
+        # Where the belief was last spread (x, y cm): the sweep there had every particle's say, and what it
+        # settled on stands against the alias check until the robot is alias_quiet_cells away.
+        self._quiet_at: tuple[float, float] | None = None
         #: (rows, columns) by which a belief one cell off explains the recent readings far better than this
         #: one (the robot was carried, or its odometry slipped a cell): None until the check finds one
         self.aliased: tuple[int, int] | None = None
@@ -212,9 +215,11 @@ class ParticleFilter:
         relocalisation, before a sweep."""
         f = self.params.filter
         radius = f.recovery_radius_cells if radius_cells is None else radius_cells
-        self._set(self._draw(f.n_max, self.estimate(), radius))
+        est = self.estimate()
+        self._set(self._draw(f.n_max, est, radius))
         self.w_slow = self.w_fast = 0.0
         self._forget_recent()
+        self._quiet_at = ((est.col + 0.5) * self.cell_cm, (est.row + 0.5) * self.cell_cm)
 
     def _forget_recent(self) -> None:
         """The recent readings were judged against a belief that is no more: the alias check starts over."""
@@ -490,8 +495,17 @@ class ParticleFilter:
         explains the newest ``alias_windows`` readings (any of those counts: the readings before a kidnap
         speak for the old belief) better by ``alias_nats`` (a person explains a bearing or two; the map a
         cell off must explain most of them). Only while the map left some of them unexplained
-        (``alias_unexplained``) and the belief is tight (a wide one holds its neighbours)."""
+        (``alias_unexplained``), the belief is tight (a wide one holds its neighbours), and the robot is not
+        near where the belief was last spread: an unmapped wall may explain the readings as well as the map a
+        cell off, and the sweep after the spread settled it (checked again there, three sweeps in a row ended
+        "lost" on the ideal robot)."""
         f = self.params.filter
+        if self._quiet_at is not None:
+            est = self.estimate()
+            x, y = (est.col + 0.5) * self.cell_cm, (est.row + 0.5) * self.cell_cm
+            if math.hypot(x - self._quiet_at[0], y - self._quiet_at[1]) < f.alias_quiet_cells * self.cell_cm:
+                return
+            self._quiet_at = None
         size = self._recent.shape[1]
         n = min(self._recorded, size)
         newest = (self._recorded - 1 - np.arange(n)) % size  # ring positions, newest first
