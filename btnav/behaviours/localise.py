@@ -51,8 +51,11 @@ __all__ = ["LOST_FIT", "Localise", "Relocalise", "make_filter"]
 LOST_FIT = 0.5
 LOST_STREAK = 4
 LOST_S = 1.0
-#: A relocalisation after a kidnap spreads the belief this far around the estimate (cells).
+#: A relocalisation after a kidnap spreads the belief this far around the estimate (cells) ...
 SPREAD_RADIUS_CELLS = 1.5
+#: ... twice as far when the map stops fitting again within this long (s), up to this far (cells).
+LOST_AGAIN_S = 60.0
+SPREAD_MAX_CELLS = 6.0
 #: Sweeps a relocalisation may take before it gives up, by why it sweeps (see :class:`Relocalise`).
 SWEEPS = {"lost": 3, "goal": 2, "across": 1}
 #: Trips to fetch a fix a visit may take before an unsure arrival fails (see :class:`Relocalise`).
@@ -77,12 +80,6 @@ CELL_HYSTERESIS_CM = 2.0
 SPEED_S = 0.25
 #: How far one stop's roll-on moves the learned roll-on (a running average over a few stops).
 ROLL_GAIN = 0.3
-
-
-def _with(fix: tuple[float, float], axes: tuple[int, ...], value: float) -> tuple[float, float]:
-    """``/robot/fix_cm`` with ``axes`` (0: rows, 1: columns) set to ``value``."""
-    rows, cols = fix
-    return (value if 0 in axes else rows, value if 1 in axes else cols)
 
 
 def make_filter(mission: Mission) -> ParticleFilter:
@@ -152,7 +149,6 @@ class Localise(MissionBehaviour):
         self.last_action = "stop"
         self.rolling: tuple[int, int] | None = None  # the counts when the motors last stopped from a drive
         self.last_ticks: tuple[int, int] | None = None
-        self.still_reading: float | None = None  # the last reading judged while standing (None: moving)
 
     def update(self) -> Status:
         now = self.get(bb.NOW_S)
@@ -187,7 +183,7 @@ class Localise(MissionBehaviour):
             self.put(bb.CELL, cell)  # (an estimate in a wall keeps the last free cell)
             r, c = cell
         self.put(bb.OFFSET_CM, ((est.row - r) * size, (est.col - c) * size))
-        self._ahead(f, reading, est.theta_deg, motion.action == "stop")
+        self._ahead(f, reading, est.theta_deg)
         self.put(bb.RANGE_USED, f.readings)
         self._speeds(now, ticks, est.theta_deg)
         self._roll(motion.action, ticks)
@@ -200,40 +196,33 @@ class Localise(MissionBehaviour):
         )
         return Status.SUCCESS
 
-    def _ahead(self, f: ParticleFilter, reading: float | None, theta_deg: float, standing: bool) -> None:
+    def _ahead(self, f: ParticleFilter, reading: float | None, theta_deg: float) -> None:
         """Whether the static map explains the reading ahead (a position fix, along the axis the beam runs
-        along at ``theta_deg``) or not (an obstacle). ``standing``: the motors are stopped, when a robot may
-        be carried off (a fresh reading the map does not explain then voids the fixes of its axis, even
-        one the filter does not use: the robot may be somewhere else)."""
-        off_rows = abs((theta_deg + 90.0) % 180.0 - 90.0)  # degrees between the beam and the rows' axis
-        along = 0 if off_rows <= FIX_AXIS_DEG else 1 if off_rows >= 90.0 - FIX_AXIS_DEG else None
-        fresh = standing and reading is not None and reading != self.still_reading and f.in_reach(reading)
-        self.still_reading = reading if standing else None
-        explained: float | None = None
+        along at ``theta_deg``) or not (an obstacle)."""
         if f.readings != self.readings:  # the filter used this very reading: reuse its figures
             self.readings = f.readings
-            explained = f.explained_last
             self.put(bb.RANGE_EXPECTED_CM, f.nearest_last)
-            self.put(bb.RANGE_EXPLAINED, explained)
+            self.put(bb.RANGE_EXPLAINED, f.explained_last)
+            off_rows = abs((theta_deg + 90.0) % 180.0 - 90.0)  # degrees between the beam and the rows' axis
+            along = 0 if off_rows <= FIX_AXIS_DEG else 1 if off_rows >= 90.0 - FIX_AXIS_DEG else None
             if (
-                explained >= EXPLAINED_MIN
+                f.explained_last >= EXPLAINED_MIN
                 and f.width_last <= FIX_WIDTH_CM
                 and reading is not None
                 and reading <= FIX_RANGE_CM
                 and along is not None
             ):  # a wall met squarely, near enough to say where the robot is to a few cm: a fix of that axis
-                self.put(bb.FIX_CM, _with(self.get(bb.FIX_CM), (along,), 0.0))
+                rows, cols = self.get(bb.FIX_CM)
+                self.put(bb.FIX_CM, (0.0, cols) if along == 0 else (rows, 0.0))
             elif f.contradicted_last:  # the map says the belief is wrong: no fix stands until the next one
                 self.put(bb.FIX_CM, (math.inf, math.inf))
             self.contradicted = self.contradicted + 1 if f.contradicted_last else 0
-        elif reading is not None and (fresh or reading < self.mission.behaviour.obstacle_range_cm):
+        elif reading is None or reading >= self.mission.behaviour.obstacle_range_cm:
+            self.put(bb.RANGE_EXPLAINED, 1.0)  # nothing the robot would stop for
+        else:
             expected, explained = f.ahead(reading)
             self.put(bb.RANGE_EXPECTED_CM, expected)
             self.put(bb.RANGE_EXPLAINED, explained)
-        else:
-            self.put(bb.RANGE_EXPLAINED, 1.0)  # nothing the robot would stop for
-        if fresh and explained is not None and explained < EXPLAINED_MIN:
-            self.put(bb.FIX_CM, _with(self.get(bb.FIX_CM), (0, 1) if along is None else (along,), math.inf))
 
     def _speeds(self, now: float, ticks: tuple[int, int] | None, theta: float) -> None:
         """Wheel speed (cm/s, from the encoders) and turn rate (deg/s, from the belief), smoothed; the distance
@@ -293,6 +282,7 @@ class Relocalise(MissionBehaviour):
     """
 
     READS = (
+        bb.NOW_S,
         bb.POSE_SD_CM,
         bb.POSE_SD_RC_CM,
         bb.SWEPT_AT,
@@ -322,6 +312,9 @@ class Relocalise(MissionBehaviour):
         self.trips = 0
         self.trip_swept = False  # the trip's one sweep at its cell has begun
         self.finding = False  # the belief was spread since the map stopped fitting, and has not narrowed yet
+        self.unfit = False  # the last sweep for "lost" began with the map not fitting the readings
+        self.last_lost_s: float | None = None  # when the belief was last spread for a misfit, and how far
+        self.radius = SPREAD_RADIUS_CELLS
 
     def needed(self) -> tuple[str, str] | None:
         """Why the robot must find itself again, as (kind, words), or None."""
@@ -411,6 +404,16 @@ class Relocalise(MissionBehaviour):
         if self.get(bb.CELL) == self.trip[0] and max(self.get(bb.FIX_CM)) <= fresh:
             self.trip_back()
 
+    def spread_radius(self) -> float:
+        """How far to spread the belief for a relocalisation: ``SPREAD_RADIUS_CELLS``, twice as far each time
+        the map stops fitting again within ``LOST_AGAIN_S`` of the last (the sweep settled on a wrong place:
+        the robot is further off than a kidnap of one cell), up to ``SPREAD_MAX_CELLS``."""
+        now = self.get(bb.NOW_S)
+        again = self.last_lost_s is not None and now - self.last_lost_s < LOST_AGAIN_S
+        self.radius = min(2.0 * self.radius, SPREAD_MAX_CELLS) if again else SPREAD_RADIUS_CELLS
+        self.last_lost_s = now
+        return self.radius
+
     def nothing_to_sweep_for(self, here: Cell) -> bool:
         """Before the first sweep at a leg's end: the belief too wide along an axis that no wall faces
         ``here`` along (a sweep would meet nothing squarely there; a fix too long ago alone, a clean sweep
@@ -440,9 +443,10 @@ class Relocalise(MissionBehaviour):
                 self.feedback_message = f"{why}: fetching a fix at {self.get(bb.LEG)[-1]}"
                 return Status.SUCCESS
             if spent:
-                if kind == "across" or kind == "lost" and self.get(bb.LOST_S) < LOST_S:
-                    # The map fits, but the sweeps could not narrow the belief: nothing within reach says
-                    # more here, and nothing near to run into; the claims and the way ahead will ask again.
+                if kind == "across" or kind == "lost" and not self.unfit and self.get(bb.LOST_S) < LOST_S:
+                    # The map fits (the last sweep was for a belief still wide, not for a misfit), but the
+                    # sweeps could not narrow it: nothing within reach says more here, and nothing near to
+                    # run into; the claims and the way ahead will ask again.
                     self.put(bb.SWEPT_AT, here)
                     self.finding = False
                     self.feedback_message = f"still {why} after {self.sweeps} sweeps: driving on"
@@ -455,9 +459,11 @@ class Relocalise(MissionBehaviour):
                     f"{'lost' if kind == 'lost' else 'unsure'} at {here}: {why} after {self.sweeps} sweeps"
                     + (f" and {self.trips} trips for a fix" if kind == "goal" and self.trips else "")
                 )
-            if kind == "lost" and self.get(bb.LOST_S) >= LOST_S:
-                self.put(bb.SPREAD_CELLS, SPREAD_RADIUS_CELLS)
-                self.finding = True
+            if kind == "lost":
+                self.unfit = self.get(bb.LOST_S) >= LOST_S
+                if self.unfit:
+                    self.put(bb.SPREAD_CELLS, self.spread_radius())
+                    self.finding = True
             if kind == "fix":
                 self.trip_swept = True
             self.note(why)

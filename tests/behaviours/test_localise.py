@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import pytest
@@ -64,12 +63,6 @@ class FixedReading:
         self.width_last = width_cm
         self.contradicted_last = contradicted
 
-    def in_reach(self, range_cm: float) -> bool:
-        return range_cm < 395.0
-
-    def ahead(self, range_cm: float) -> tuple[float, float]:
-        return self.nearest_last, self.explained_last
-
 
 @pytest.mark.parametrize(
     ("reading", "explained", "width", "theta", "fix"),
@@ -95,27 +88,5 @@ def test_only_a_near_wall_met_squarely_is_a_position_fix(reading, explained, wid
     mission = make_mission()
     bb.reset(mission)
     bb.put(bb.FIX_CM, (120.0, 80.0))
-    Localise(mission)._ahead(FixedReading(explained, width), reading, theta, False)  # type: ignore[arg-type]
-    assert bb.get(bb.FIX_CM) == fix
-
-
-@pytest.mark.parametrize(
-    ("standing", "explained", "fix"),
-    [(True, 0.1, (math.inf, 80.0)), (True, 0.9, (120.0, 80.0)), (False, 0.1, (120.0, 80.0))],
-)
-def test_standing_a_reading_the_map_does_not_explain_voids_the_fix_of_its_axis(standing, explained, fix):
-    """A robot may be carried off while it stands (never while it drives): a fresh reading standing that the
-    map does not explain, even one the filter does not use (too soon after the last), voids the fix of the
-    axis the beam runs along, so no key point is claimed on fixes from where it stood before."""
-    from btnav import blackboard as bb
-    from btnav.behaviours import Localise
-    from btnav.testing import make_mission
-
-    mission = make_mission()
-    bb.reset(mission)
-    bb.put(bb.FIX_CM, (120.0, 80.0))
-    loc = Localise(mission)
-    seen = FixedReading(explained, 4.0)
-    loc.readings = seen.readings  # the filter did not use this reading
-    loc._ahead(seen, 150.0, 0.0, standing)  # type: ignore[arg-type]
+    Localise(mission)._ahead(FixedReading(explained, width), reading, theta)  # type: ignore[arg-type]
     assert bb.get(bb.FIX_CM) == fix
