@@ -132,3 +132,40 @@ def test_the_trip_s_sweep_stops_once_the_fix_it_came_for_is_read(mission):
     set_pose(3.0, 8.0, 170.0, sd_rc_cm=(2.0, 3.0))
     assert tick(reloc, heading_deg=170.0, now_s=0.1) == Status.RUNNING and bb.get(bb.MOTION) == bb.STOP
     assert bb.get(bb.LEG)[-1] == (3, 5) and bb.get(bb.FIX_LEASH) == ((3, 5), 3 * mission.cell_size_cm)
+
+
+def lose(reloc: Relocalise, now_s: float) -> float | None:
+    """The map stopped fitting a while ago at (3, 5): tick ``reloc`` once at ``now_s``; the spread it asked for."""
+    arrive((3, 5), (2.0, 2.0), (0.0, 0.0))
+    bb.put(bb.LOST_S, 2.0)
+    assert tick(reloc, now_s=now_s) == Status.RUNNING
+    spread = bb.get(bb.SPREAD_CELLS)
+    bb.put(bb.SPREAD_CELLS, None)
+    return spread
+
+
+def test_lost_again_soon_spreads_the_belief_twice_as_far(mission):
+    """A sweep that settled on a wrong place 1.5 cells around, then the map stops fitting again: the robot is
+    further off than one cell, so the next spread reaches twice as far (3, 6 cells, no further); lost again
+    only after a long while, 1.5 cells again."""
+    reloc = Relocalise(mission)
+    spreads = []
+    for now_s in (10.0, 40.0, 70.0, 100.0, 300.0):
+        reloc.turner, reloc.sweeps = None, 0  # each sweep ended, and found a place the map fitted
+        spreads.append(lose(reloc, now_s))
+    assert spreads == [1.5, 3.0, 6.0, 6.0, 1.5]
+
+
+@pytest.mark.parametrize(("unfit", "status"), [(False, Status.SUCCESS), (True, Status.FAILURE)])
+def test_after_the_sweeps_a_wide_belief_drives_on_a_misfit_fails(mission, unfit, status):
+    """The sweeps spent: a belief the map fits but the sweeps could not narrow drives on (nothing within reach
+    says more here); one whose last sweep began with the map not fitting ends the mission by name."""
+    reloc = Relocalise(mission)
+    lose(reloc, 10.0)  # the first sweep begins
+    reloc.turner = None  # ... and the last of three ends
+    reloc.unfit, reloc.sweeps = unfit, 3
+    arrive((3, 5), (40.0, 40.0), (0.0, 0.0))
+    bb.put(bb.LOST_S, 0.0)
+    assert tick(reloc, now_s=40.0) == status
+    if status == Status.FAILURE:
+        assert bb.get(bb.FAULT).startswith("lost at (3, 5)")
