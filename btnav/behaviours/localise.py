@@ -34,7 +34,7 @@ from btnav.behaviours.base import (
     spread_gaps,
     surely_in_cell,
 )
-from btnav.behaviours.geometry import fixing_cell, sees_wall_along
+from btnav.behaviours.geometry import active_blocked, fixing_cell, sees_wall_along
 from btnav.behaviours.ports import tunable
 from btnav.behaviours.turning import TURN_PORTS, Turner, TurnState
 from btnav.formats.mission import Mission
@@ -117,6 +117,7 @@ class Localise(MissionBehaviour):
         bb.TURN_RATE_DEG_S,
         bb.ROLL_CM,
         bb.FIX_CM,
+        bb.BLOCKED,
     )
     WRITES = (
         bb.POSE,
@@ -187,6 +188,8 @@ class Localise(MissionBehaviour):
         self.put(bb.RANGE_USED, f.readings)
         self._speeds(now, ticks, est.theta_deg)
         self._roll(motion.action, ticks)
+        if f.aliased is not None and self._people_near(now):
+            f.aliased = None  # the readings that raised it may be theirs: a map a cell off explains them too
         lost = est.fit < LOST_FIT or self.contradicted >= LOST_STREAK or f.aliased is not None
         self.lost_since = (self.lost_since or now) if lost else None
         self.put(bb.LOST_S, 0.0 if self.lost_since is None else now - self.lost_since)
@@ -195,6 +198,11 @@ class Localise(MissionBehaviour):
             f"compass bias {est.bias_deg:+.1f}°, fit {est.fit:.2f}"
         )
         return Status.SUCCESS
+
+    def _people_near(self, now_s: float) -> bool:
+        """Whether an obstacle the robot waits for or avoids stands in or next to its cell (``/mission/blocked``)."""
+        r, c = self.get(bb.CELL)
+        return any(max(abs(b[0] - r), abs(b[1] - c)) <= 1 for b in active_blocked(self.get(bb.BLOCKED), now_s))
 
     def _ahead(self, f: ParticleFilter, reading: float | None, theta_deg: float) -> None:
         """Whether the static map explains the reading ahead (a position fix, along the axis the beam runs

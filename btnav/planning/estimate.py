@@ -6,9 +6,9 @@ tolerance (the turn stops inside the band; the drive steers out the rest) at the
 is one turn of two quarter turns), both speeds being the robot's speed at PWM 1.0 times the mission's
 PWM. On top, every run and every turn costs ``step_s`` (the ticks in which a step starts and is judged
 done) and every turn ``settle_s`` (the wait for a fresh compass reading inside the band). Each key point
-reached costs half a turn more: the sweep that confirms the belief where no wall was met squarely on the
-way (``Relocalise``; a full turn at most, stopped once the part swept was enough: half of one, on the
-shipped missions). Waits for obstacles, replans,
+reached costs a full turn more: the sweep that confirms the belief where no wall was met squarely on the
+way (``Relocalise``; stopped once the part swept was enough, but since only beams within 30 degrees of an
+axis make fixes, most sweeps on the shipped missions turn the whole way). Waits for obstacles, replans,
 recoveries, trips to fetch a fix and the short drives of an approach come on top of that; on the shipped
 missions the simulator without a scenario lands within 20 % of the estimate.
 """
@@ -65,6 +65,6 @@ def estimate(
     made = turns(legs, facing)
     runs = sum(1 + len(turns([p], direction_between(p[0], p[1]))) for p in legs if len(p) > 1)  # straight runs
     turning = sum(max(90.0 * q - tolerance_deg, 0.0) / turn_deg_s + step_s + settle_s for q in made)
-    sweeps = sum(1 for p in legs if len(p) > 1) * (180.0 / turn_deg_s + step_s + settle_s)  # half a turn a key point
+    sweeps = sum(1 for p in legs if len(p) > 1) * (360.0 / turn_deg_s + step_s + settle_s)  # a turn a key point
     seconds = cells * cell_size_cm / forward_cm_s + runs * step_s + turning + sweeps
     return Estimate(cells, sum(made), seconds)

@@ -21,11 +21,11 @@ def test_quarter_turns_count_the_shortest_way_round():
 
 def test_estimate_adds_cells_turns_runs_and_settling():
     """Two cells of 60 cm at 60 cm/s in one run, a quarter turn at 45 deg/s stopping 9 deg short in the band,
-    0.1 s a step and 0.1 s to settle, and at the key point half a sweep: 2 s + 0.1 s + (1.8 s + 0.2 s) +
-    (4 s + 0.2 s)."""
+    0.1 s a step and 0.1 s to settle, and at the key point a sweep: 2 s + 0.1 s + (1.8 s + 0.2 s) +
+    (8 s + 0.2 s)."""
     found = estimate([((0, 0), (0, 1), (0, 2))], "forward", 60.0, 60.0, 45.0, step_s=0.1, settle_s=0.1, tolerance_deg=9)
     assert (found.cells, found.quarter_turns) == (2, 1)
-    assert found.seconds == pytest.approx(2.0 + 0.1 + 1.8 + 0.2 + 4.0 + 0.2)
+    assert found.seconds == pytest.approx(2.0 + 0.1 + 1.8 + 0.2 + 8.0 + 0.2)
 
 
 @pytest.mark.parametrize("name", ["paper.yaml", "mall.yaml", "restaurant.yaml"])

@@ -45,7 +45,7 @@ def live_run(tmp_path_factory) -> tuple[str, list[Capture]]:
         scenario=MISSIONS / "scenarios" / "mall-crowd.yaml",
         trace=path,
         state=tmp_path / "mall.state.json",
-        max_time_s=80,
+        max_time_s=100,  # past the first wait for a person (81 s)
         on_tick=on_tick,
     )
     return path, caps
