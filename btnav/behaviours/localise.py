@@ -200,9 +200,12 @@ class Localise(MissionBehaviour):
         return Status.SUCCESS
 
     def _people_near(self, now_s: float) -> bool:
-        """Whether an obstacle the robot waits for or avoids stands in or next to its cell (``/mission/blocked``)."""
+        """Whether obstacles the robot waits for or goes round (``/mission/blocked``) stand in or next to its
+        cell on two sides or more: people round it. One alone may be a wall the belief misplaces, which is
+        what a robot carried a cell sees, and what the alias check is there to find."""
         r, c = self.get(bb.CELL)
-        return any(max(abs(b[0] - r), abs(b[1] - c)) <= 1 for b in active_blocked(self.get(bb.BLOCKED), now_s))
+        near = [b for b in active_blocked(self.get(bb.BLOCKED), now_s) if max(abs(b[0] - r), abs(b[1] - c)) <= 1]
+        return len(near) >= 2
 
     def _ahead(self, f: ParticleFilter, reading: float | None, theta_deg: float) -> None:
         """Whether the static map explains the reading ahead (a position fix, along the axis the beam runs
