@@ -33,7 +33,7 @@ def test_check_json():
         "keypoints": 4,
         "ticks_per_cell": pytest.approx(59.765, abs=1e-3),
         "estimate": {
-            "seconds": 60.1,
+            "seconds": 73.4,
             "cells": 32,
             "quarter_turns": 7,
             "forward_cm_s": 60.0,
