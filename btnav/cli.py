@@ -442,8 +442,10 @@ def cmd_view(args: argparse.Namespace) -> int:
         server = ViewServer(recording, host, 0)  # the default port is taken: any free one
     server.start().announce()
     sys.stderr.write(f"btnav view: {recording.ticks} ticks of {recording.mission.name}; Ctrl-C to stop\n")
+    idle = threading.Event()
     try:
-        threading.Event().wait()
+        while not idle.wait(0.5):  # timed: a Ctrl-C the kernel hands to a server thread is seen within 0.5 s
+            pass
     except KeyboardInterrupt:
         pass
     finally:
