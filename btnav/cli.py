@@ -426,6 +426,7 @@ def _each(callbacks: Sequence[Callable[[Any], None]]) -> Callable[[Any], None] |
 
 
 def cmd_view(args: argparse.Namespace) -> int:
+    import signal
     import threading
 
     from btnav.tools.view.recording import Recording
@@ -442,6 +443,9 @@ def cmd_view(args: argparse.Namespace) -> int:
         server = ViewServer(recording, host, 0)  # the default port is taken: any free one
     server.start().announce()
     sys.stderr.write(f"btnav view: {recording.ticks} ticks of {recording.mission.name}; Ctrl-C to stop\n")
+    # Ctrl-C stops the viewer even when it was started with SIGINT ignored (a child of a process that
+    # ignores it inherits that), so that a served trace can always be ended.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     idle = threading.Event()
     try:
         while not idle.wait(0.5):  # timed: a Ctrl-C the kernel hands to a server thread is seen within 0.5 s
