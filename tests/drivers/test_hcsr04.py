@@ -37,11 +37,12 @@ def poll(
 
 def test_reads_the_distance_to_a_wall(plain_mock_factory: MockFactory) -> None:
     """A wall 50 cm away reads about 50 cm: the mock's sleeps only ever add (more on a busy machine), so
-    the shortest of a few readings is the one to compare."""
+    the shortest of the readings is the one to compare (15 of them: with 5, a loaded shared machine
+    delayed every one by half a millisecond once, 59 cm)."""
     wall_at(plain_mock_factory, 0.5)
     with UltrasonicRangefinder(23, 24, pin_factory=plain_mock_factory) as sensor:
         readings = []
-        for _ in range(5):
+        for _ in range(15):
             reading = poll(sensor.range_cm, lambda v: v is not None)
             if reading is not None:
                 readings.append(reading)
