@@ -43,6 +43,18 @@ def sweep(reloc: Relocalise, cell: tuple[int, int], sd_rc_cm: tuple[float, float
     raise AssertionError("the sweep did not end")
 
 
+def at_the_fixing_cell(mission: Mission, fix_cm: tuple[float, float]) -> Relocalise:
+    """A Relocalise that set off from (3, 5) on a trip to fetch a fix and has reached (3, 8) with ``fix_cm``
+    driven since a fix: it is sweeping there (RUNNING)."""
+    reloc = Relocalise(mission)
+    arrive((3, 5), (2.0, 16.0), (0.0, 0.0))
+    tick(reloc)
+    set_pose(3.0, 8.0, 90.0, sd_rc_cm=(2.0, 10.0))
+    bb.put(bb.FIX_CM, fix_cm)
+    assert tick(reloc, heading_deg=90.0) == Status.RUNNING
+    return reloc
+
+
 def test_unsure_where_nothing_is_in_reach_fetches_a_fix_and_comes_back_on_a_leash(mission):
     """At (3, 5), ± 16 cm along the columns: no sweep (nothing there to meet squarely); the leg becomes the way
     to (3, 8), two cells from the map's east edge; there, with a fresh fix, the way back, and a leash of the
@@ -68,12 +80,8 @@ def test_unsure_where_nothing_is_in_reach_fetches_a_fix_and_comes_back_on_a_leas
 def test_at_the_fixing_cell_without_a_fresh_fix_it_sweeps_once_then_goes_back(mission):
     """Arrived where the fix is to be had but not yet facing the wall: one sweep (the motors turn), then the
     way back whatever the sweep found."""
-    reloc = Relocalise(mission)
-    arrive((3, 5), (2.0, 16.0), (0.0, 0.0))
-    tick(reloc)
-    set_pose(3.0, 8.0, 90.0, sd_rc_cm=(2.0, 10.0))
-    bb.put(bb.FIX_CM, (math.inf, math.inf))  # what it met on the way contradicted the belief: no fix stands
-    assert tick(reloc, heading_deg=90.0) == Status.RUNNING and "fetching a fix at (3, 8)" in reloc.feedback_message
+    reloc = at_the_fixing_cell(mission, (math.inf, math.inf))  # what it met on the way contradicted the belief
+    assert "fetching a fix at (3, 8)" in reloc.feedback_message
     assert sweep(reloc, (3, 8), (2.0, 10.0)) == Status.RUNNING  # a full turn done: stopped
     assert bb.get(bb.LEG)[-1] == (3, 8)
     assert tick(reloc) == Status.SUCCESS
@@ -120,12 +128,7 @@ def test_a_belief_wide_across_the_way_looks_for_walls_as_far_as_it_may_truly_be(
 def test_the_trip_s_sweep_stops_once_the_fix_it_came_for_is_read(mission):
     """Sweeping at the fixing cell, a fresh fix on both axes mid-turn: the motors stop at once and the leg
     leads back to the key point."""
-    reloc = Relocalise(mission)
-    arrive((3, 5), (2.0, 16.0), (0.0, 0.0))
-    tick(reloc)
-    set_pose(3.0, 8.0, 90.0, sd_rc_cm=(2.0, 10.0))
-    bb.put(bb.FIX_CM, (150.0, 150.0))
-    assert tick(reloc, heading_deg=90.0) == Status.RUNNING
+    reloc = at_the_fixing_cell(mission, (150.0, 150.0))
     set_pose(3.0, 8.0, 130.0, sd_rc_cm=(2.0, 3.0))
     assert tick(reloc, heading_deg=130.0, now_s=0.05) == Status.RUNNING and bb.get(bb.MOTION).action != "stop"
     bb.put(bb.FIX_CM, (0.0, 0.0))
