@@ -181,6 +181,9 @@ class Runner:
         while True:
             now = d.clock.now_s() - t0
             frame = self._sense(now, base)
+            # The truth the tick decides on: a stop it commands may carry the robot off at once (a kidnap
+            # waits for the robot to stand), and a claim made while it still stood there was true.
+            truth = d.world.pose_rc() if d.world is not None else None
             self.frames.write(frame)
             cell, visits, events = bb.get(bb.CELL), len(bb.get(bb.VISITED)), len(bb.get(bb.EVENTS))
             self.root.tick_once()
@@ -193,11 +196,11 @@ class Runner:
             if moved:
                 result.cells_travelled += 1
             visited_now = len(bb.get(bb.VISITED)) != visits
-            if self.judge is not None:
-                self._judge(visits)
+            if self.judge is not None and truth is not None:
+                self._judge(visits, truth)
             try:
                 if self.trace is not None:
-                    self._record(frame, motion, events)
+                    self._record(frame, motion, events, truth)
                     if visited_now:
                         self.trace.flush()
                 if visited_now:
@@ -210,7 +213,7 @@ class Runner:
                 world = d.world
                 self.on_tick(
                     TickView(
-                        i, now, self.root, result, frame, motion, len(self.visits.children), self._true_pose(), world
+                        i, now, self.root, result, frame, motion, len(self.visits.children), _rounded(truth), world
                     )
                 )
             if (reason := self._finished(now)) is not None:
@@ -263,7 +266,9 @@ class Runner:
 
     # --- the record -------------------------------------------------------------------------------------
 
-    def _record(self, frame: SensorFrame, motion: Motion, events_before: int) -> None:
+    def _record(
+        self, frame: SensorFrame, motion: Motion, events_before: int, truth: tuple[float, float, float] | None
+    ) -> None:
         trace = self.trace
         assert trace is not None
         tip = self.root.tip()
@@ -274,7 +279,7 @@ class Runner:
                 "cell": list(bb.get(bb.CELL)),
                 "pose": self._believed_pose(),
                 "pose_sd_cm": round(bb.get(bb.POSE_SD_CM), 2),
-                "true_pose": self._true_pose(),
+                "true_pose": _rounded(truth),
                 "cmd": str(motion),
                 "tip": tip.name if tip is not None else None,
                 "msg": tip.feedback_message if tip is not None else "",
@@ -288,19 +293,11 @@ class Runner:
         row, col, theta = bb.get(bb.POSE)
         return [round(row, 4), round(col, 4), round(theta, 2)]
 
-    def _true_pose(self) -> list[float] | None:
-        """The simulator's truth in the same units; None on a robot."""
-        world = self.drivers.world
-        if world is None:
-            return None
-        r, c, theta = world.pose_rc()
-        return [round(r, 4), round(c, 4), round(theta, 2)]
-
-    def _judge(self, visits_before: int) -> None:
+    def _judge(self, visits_before: int, truth: tuple[float, float, float]) -> None:
         """Show the truth judge this tick's belief and the simulator's truth (the visits just marked)."""
         assert self.judge is not None
         believed_r, believed_c, _ = self._believed_pose()
-        true_r, true_c, _ = self.drivers.world.pose_rc()
+        true_r, true_c, _ = truth
         newly = bb.get(bb.VISITED)[visits_before:]
         self.judge.observe((believed_r, believed_c), (true_r, true_c), bb.get(bb.CELL), newly)
 
@@ -367,3 +364,11 @@ def trace_header(
         "version": __version__,
         "resume": resume.to_json() if resume is not None else None,
     }
+
+
+def _rounded(truth: tuple[float, float, float] | None) -> list[float] | None:
+    """The simulator's truth as traces record it: [row, col, theta_deg] in cells; None on a robot."""
+    if truth is None:
+        return None
+    r, c, theta = truth
+    return [round(r, 4), round(c, 4), round(theta, 2)]
