@@ -146,6 +146,7 @@ class Localise(MissionBehaviour):
         self.readings = 0
         self.last: tuple[float, tuple[int, int], float] | None = None  # (time, ticks, heading) a tick ago
         self.lost_since: float | None = None
+        self.spread_s: float | None = None  # when the belief was last spread for a relocalisation
         self.contradicted = 0  # readings in a row that the map contradicted
         self.last_action = "stop"
         self.rolling: tuple[int, int] | None = None  # the counts when the motors last stopped from a drive
@@ -161,6 +162,7 @@ class Localise(MissionBehaviour):
         spread = self.get(bb.SPREAD_CELLS)
         if spread is not None:
             f.spread(spread)
+            self.spread_s = now
             self.put(bb.SPREAD_CELLS, None)
             self.lost_since = None
             self.contradicted = 0
@@ -191,7 +193,16 @@ class Localise(MissionBehaviour):
         if f.aliased is not None and self._people_near(now):
             f.aliased = None  # the readings that raised it may be theirs: a map a cell off explains them too
         lost = est.fit < LOST_FIT or self.contradicted >= LOST_STREAK or f.aliased is not None
-        self.lost_since = (self.lost_since or now) if lost else None
+        # Lost for LOST_S within LOST_AGAIN_S of a relocalisation, the robot stays lost until it is spread
+        # again: a belief that settled on a wrong place explains what it sees there (and the walls it meets
+        # as people), and may fit once more on its own while the tree is busy going round an obstacle.
+        latched = (
+            self.lost_since is not None
+            and now - self.lost_since >= LOST_S
+            and self.spread_s is not None
+            and now - self.spread_s < LOST_AGAIN_S
+        )
+        self.lost_since = (self.lost_since or now) if lost or latched else None
         self.put(bb.LOST_S, 0.0 if self.lost_since is None else now - self.lost_since)
         self.feedback_message = (
             f"at ({est.row:.2f}, {est.col:.2f}) facing {est.theta_deg:.0f}°, ± {est.sd_cm:.0f} cm, "
@@ -326,6 +337,11 @@ class Relocalise(MissionBehaviour):
         self.unfit = False  # the last sweep for "lost" began with the map not fitting the readings
         self.last_lost_s: float | None = None  # when the belief was last spread for a misfit, and how far
         self.radius = SPREAD_RADIUS_CELLS
+        # The sweep is over (why, in words): it turns on for this one tick and stops on the next, so that a
+        # claim it allows is made while the robot still turns where it swept. Stopped first, the claim
+        # would come a tick after the robot stands, when it may have been carried off (a kidnap, a push):
+        # nothing the sweep read could tell.
+        self.over: str | None = None
 
     def needed(self) -> tuple[str, str] | None:
         """Why the robot must find itself again, as (kind, words), or None."""
@@ -439,6 +455,7 @@ class Relocalise(MissionBehaviour):
     def initialise(self) -> None:
         self.sweeps = 0
         self.turner = None
+        self.over = None
 
     def update(self) -> Status:
         if self.turner is None:
@@ -486,37 +503,35 @@ class Relocalise(MissionBehaviour):
             self.command("stop")
             self.feedback_message = f"relocalising at {here}: {why}"
             return Status.RUNNING
+        if self.over is not None:
+            self.turner, self.over = None, None
+            self.command("stop")
+            return Status.RUNNING
         theta = self.get(bb.POSE)[2]
         if self.last_theta is not None:
             self.turned += abs((theta - self.last_theta + 180.0) % 360.0 - 180.0)
         self.last_theta = theta
         if self.turned >= 360.0:
-            self.turner = None
-            self.command("stop")
             if all(math.isfinite(v) for v in self.get(bb.FIX_CM)):
                 # A full turn of readings, none of which the map contradicted: the belief stands confirmed,
                 # even where no wall is met squarely along an axis (an aisle seen from a cross-aisle).
                 self.put(bb.FIX_CM, (0.0, 0.0))
-            self.feedback_message = f"swept a full turn at {self.get(bb.CELL)}: ± {self.get(bb.POSE_SD_CM):.0f} cm"
-            return Status.RUNNING
-        if self.kind == "fix":
-            self.follow_trip()  # the fix it came for: back at once
-        if self.kind == "fix" and self.trip is None or self.kind in ("goal", "across") and self.needed() is None:
-            # the part swept so far was enough
-            self.turner = None
-            self.command("stop")
-            self.feedback_message = f"found itself again after {self.turned:.0f}° at {self.get(bb.CELL)}"
-            return Status.RUNNING
+            self.over = f"swept a full turn at {self.get(bb.CELL)}: ± {self.get(bb.POSE_SD_CM):.0f} cm"
+        else:
+            if self.kind == "fix":
+                self.follow_trip()  # the fix it came for: back at once
+            if self.kind == "fix" and self.trip is None or self.kind in ("goal", "across") and self.needed() is None:
+                self.over = f"found itself again after {self.turned:.0f}° at {self.get(bb.CELL)}"  # swept enough
         self.turner.target_deg = (theta + 90.0) % 360.0  # always a quarter turn ahead: round it goes
         step = self.turn(self.turner)
         if step.state == TurnState.STALLED:
             return self.fail_with_fault(f"turn stalled at {self.get(bb.CELL)} while relocalising")
         if step.state == TurnState.LOST:
             return self.fail_with_fault(f"compass unreadable for {step.unreadable_s:.1f} s at {self.get(bb.CELL)}")
-        self.feedback_message = f"sweeping at {self.get(bb.CELL)}: {self.turned:.0f}° of 360°"
+        self.feedback_message = self.over or f"sweeping at {self.get(bb.CELL)}: {self.turned:.0f}° of 360°"
         return Status.RUNNING
 
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID:
             self.put(bb.MOTION, STOP)
-        self.turner = None
+        self.turner, self.over = None, None

@@ -126,15 +126,37 @@ def test_a_belief_wide_across_the_way_looks_for_walls_as_far_as_it_may_truly_be(
 
 
 def test_the_trip_s_sweep_stops_once_the_fix_it_came_for_is_read(mission):
-    """Sweeping at the fixing cell, a fresh fix on both axes mid-turn: the motors stop at once and the leg
-    leads back to the key point."""
+    """Sweeping at the fixing cell, a fresh fix on both axes mid-turn: the leg leads back to the key point at
+    once, and the motors stop on the next tick (a sweep ends turning, so that what it allows is decided before
+    the robot stands)."""
     reloc = at_the_fixing_cell(mission, (150.0, 150.0))
     set_pose(3.0, 8.0, 130.0, sd_rc_cm=(2.0, 3.0))
     assert tick(reloc, heading_deg=130.0, now_s=0.05) == Status.RUNNING and bb.get(bb.MOTION).action != "stop"
     bb.put(bb.FIX_CM, (0.0, 0.0))
     set_pose(3.0, 8.0, 170.0, sd_rc_cm=(2.0, 3.0))
-    assert tick(reloc, heading_deg=170.0, now_s=0.1) == Status.RUNNING and bb.get(bb.MOTION) == bb.STOP
+    assert tick(reloc, heading_deg=170.0, now_s=0.1) == Status.RUNNING and bb.get(bb.MOTION) != bb.STOP
     assert bb.get(bb.LEG)[-1] == (3, 5) and bb.get(bb.FIX_LEASH) == ((3, 5), 3 * mission.cell_size_cm)
+    assert tick(reloc, heading_deg=173.0, now_s=0.15) == Status.RUNNING and bb.get(bb.MOTION) == bb.STOP
+
+
+def test_a_full_sweep_confirms_the_belief_a_tick_before_it_stops(mission):
+    """A full turn at a key point where no wall is met squarely along the rows: the sweep confirms the belief
+    on both axes while the motors still turn, so the claim (At far?) is made on the next tick, before the
+    robot stands, and the stop comes with it. (Stopped first, a robot carried off as it stops would claim
+    the key point from the cell it was put down in: nothing the sweep read could tell.)"""
+    reloc, at = Relocalise(mission), AtKeyPoint(mission, kp="far")
+    arrive((3, 5), (2.0, 2.0), (200.0, 200.0))
+    assert tick(at) == Status.FAILURE
+    assert tick(reloc, heading_deg=90.0) == Status.RUNNING and "relocalising" in reloc.feedback_message
+    theta = 90.0
+    while "swept a full turn" not in reloc.feedback_message:
+        assert theta < 540.0, "the sweep did not end"
+        theta += 40.0
+        set_pose(3.0, 5.0, theta, sd_rc_cm=(2.0, 2.0))
+        assert tick(reloc, heading_deg=theta % 360.0) == Status.RUNNING
+    assert bb.get(bb.MOTION) != bb.STOP and bb.get(bb.FIX_CM) == (0.0, 0.0)  # past 360 degrees, still turning
+    assert tick(at) == Status.SUCCESS  # claimed while still turning
+    assert tick(reloc) == Status.RUNNING and bb.get(bb.MOTION) == bb.STOP
 
 
 def lose(reloc: Relocalise, now_s: float) -> float | None:

@@ -207,11 +207,6 @@ def test_missed_echoes_do_not_let_the_robot_creep_into_a_person(write_mission):
         assert result.collisions == 0 and result.replans >= 1 and result.obstacle_waits >= 1
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 13: on seed 2 the robot sees an obstacle where none is in the lower corridor after a sweep "
-    "and waits and replans 6 times",
-)
 def test_a_person_who_stays_is_waited_for_once(write_mission):
     """... and waited for once: the detour it replans is clear."""
     path = write_mission(CORRIDOR)
