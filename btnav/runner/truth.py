@@ -2,10 +2,11 @@
 
 Pure: positions are ``(row, col)`` in cell units, cell (r, c) centred at (r, c) (``row = y_cm / cell_cm
 - 0.5``), so a position is inside cell (r, c) when it is within half a cell of (r, c) on both axes. The
-runner calls :meth:`TruthJudge.observe` once per tick with the believed and the true position; a key
-point counts as truly visited only if the true position was inside its cell on the tick the visit was
-marked, and a run truly succeeds only when every key point was truly visited and the robot truly ends
-home. :meth:`TruthJudge.verdict` turns the believed status and reason into the true ones.
+runner calls :meth:`TruthJudge.observe` once per tick with the believed and the true position (as the
+tick sensed it, before its command is acted on); a key point counts as truly visited only if the true
+position was inside its cell on the tick the visit was marked, and a run truly succeeds only when every
+key point was truly visited and the robot truly ends home. :meth:`TruthJudge.verdict` turns the believed
+status and reason into the true ones.
 """
 
 from __future__ import annotations

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from btnav import blackboard as bb
 from btnav.drivers.sim import build_sim_drivers
 from btnav.formats.mission import Bearings, Mission
 from btnav.formats.scenario import Scenario, SimRobotConfig
@@ -187,3 +188,27 @@ def test_the_trace_carries_the_true_pose_in_cell_units(tmp_path: Path) -> None:
     assert ticks[0]["true_pose"] == [10.0, 10.0, 90.0]
     assert all(abs(t["true_pose"][0] - 10.0) < 0.2 and 9.5 <= t["true_pose"][1] <= 13.5 for t in ticks)
     assert records[-1]["report"]["truth"]["visited"] == ["a", "home"]
+
+
+def test_a_visit_is_judged_where_the_robot_stood_when_the_tick_sensed_it() -> None:
+    """The tick that claims a carries the robot off as its command is acted on (what a kidnap does the moment
+    a stop lets the robot stand): the claim was made, and true, where the robot stood when the tick read its
+    sensors, so a counts as truly visited."""
+    mission = open_floor()
+    drivers = build_sim_drivers(mission, Scenario(robot=SimRobotConfig()), seed=1)
+    world, apply = drivers.world, drivers.motors.apply
+    carried: list[tuple[float, float, float]] = []
+
+    def apply_then_carry(motion):  # type: ignore[no-untyped-def]
+        apply(motion)
+        if "a" in bb.get(bb.VISITED) and not carried:
+            carried.append(world.pose_rc())
+            world._y += 3 * CELL  # three rows off, at once, as the tick's command is acted on
+
+    drivers.motors.apply = apply_then_carry  # type: ignore[method-assign]
+    try:
+        result = Runner(mission, drivers, max_time_s=60.0).run()
+    finally:
+        drivers.close()
+    assert carried and cell_of(carried[0][:2]) == (10, 13)
+    assert result.truth is not None and result.truth["visited"][:1] == ["a"] and "a" not in result.truth["missed"]
