@@ -7,6 +7,7 @@ Run: .venv/bin/python -m bench.kidnap [--profile NAME ...] [--kidnaps N]
 from __future__ import annotations
 
 import argparse
+import math
 import random
 import tempfile
 from collections import Counter
@@ -28,6 +29,34 @@ def outcome(result: api.RunResult) -> str:
     return "false" if len(result.visited) > len(truth.get("visited", [])) else "named"
 
 
+def first_stand(path: Path, tmp: Path, seed: int, after_s: float) -> tuple[float, tuple[int, int]]:
+    """When the robot first stands still from ``after_s`` on (a tick that commands a stop after one that
+    did, the true pose unchanged) and the cell it truly stands in: where the kidnap carries it from, so
+    that it is carried one cell, as the issue asks (it drives on from where it was at ``after_s``)."""
+    seen: list[tuple[float, list[float]]] = []
+    stand: list[tuple[float, tuple[int, int]]] = []
+
+    def on_tick(view: api.TickView) -> None:
+        pose = view.true_pose or [0.0, 0.0, 0.0]
+        last = seen[-1] if seen else None
+        seen.append((view.now_s, pose))
+        if not stand and last is not None and last[0] >= after_s and view.motion.action == "stop" and last[1] == pose:
+            stand.append((last[0], (math.floor(pose[0] + 0.5), math.floor(pose[1] + 0.5))))
+
+    api.run_mission(
+        path,
+        scenario=tmp / "robot.yaml",
+        seed=seed,
+        state=tmp / "a.json",
+        restart=True,
+        on_tick=on_tick,
+        should_stop=lambda: "stood" if stand else None,
+    )
+    if not stand:
+        raise SystemExit(f"{path.name}, seed {seed}: the robot never stood still after {after_s:g} s")
+    return stand[0]
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m bench.kidnap", description=__doc__.splitlines()[0])
     parser.add_argument("--profile", action="append", help="robot profiles (default ideal and paper-robot)")
@@ -46,10 +75,7 @@ def main(argv: list[str] | None = None) -> None:
             for k in range(args.kidnaps):
                 at_s, seed = 6.0 + 11.0 * k, k + 1
                 (tmp / "robot.yaml").write_text(text)
-                there = api.run_mission(
-                    path, scenario=tmp / "robot.yaml", seed=seed, max_time_s=at_s, state=tmp / "a.json", restart=True
-                )
-                cell = tuple((there.truth or {})["final_cell"])
+                at_s, cell = first_stand(path, tmp, seed, at_s)
                 near = [(cell[0] + dr, cell[1] + dc) for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1))]
                 to = rng.choice([c for c in near if grid.in_bounds(c) and grid.is_free(c)])
                 kidnap = f"\nfaults:\n  - {{kind: kidnap, at_s: {at_s}, cell: [{to[0]}, {to[1]}]}}\n"
