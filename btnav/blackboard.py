@@ -70,7 +70,6 @@ RANGE_EXPLAINED: Key[float] = Key("/robot/range_explained")
 SPREAD_CELLS: Key[float | None] = Key("/robot/spread_cells")
 LOST_S: Key[float] = Key("/robot/lost_s")
 RANGE_USED: Key[int] = Key("/robot/range_used")
-CONTRADICTED: Key[int] = Key("/robot/contradicted")
 SPEED_CM_S: Key[float] = Key("/robot/speed_cm_s")
 TURN_RATE_DEG_S: Key[float] = Key("/robot/turn_rate_deg_s")
 DRIVE_GAIN: Key[float] = Key("/robot/drive_gain")
@@ -117,7 +116,6 @@ def initial_state(mission: Mission) -> dict[Key[Any], Any]:
         SPREAD_CELLS: None,
         LOST_S: 0.0,
         RANGE_USED: 0,
-        CONTRADICTED: 0,
         SPEED_CM_S: 0.0,
         TURN_RATE_DEG_S: 0.0,
         DRIVE_GAIN: 1.0,
@@ -161,7 +159,6 @@ KEYS: tuple[Key[Any], ...] = (
     SPREAD_CELLS,
     LOST_S,
     RANGE_USED,
-    CONTRADICTED,
     SPEED_CM_S,
     TURN_RATE_DEG_S,
     DRIVE_GAIN,

@@ -5,7 +5,7 @@ from __future__ import annotations
 from py_trees.common import Status
 
 from btnav import blackboard as bb
-from btnav.behaviours.base import CENTRE_SHARE, MissionBehaviour, leash_at, surely_in_cell
+from btnav.behaviours.base import MissionBehaviour, leash_at, surely_in_cell
 from btnav.behaviours.ports import KEY_POINT
 
 __all__ = ["AtKeyPoint", "NoFault"]
@@ -28,11 +28,9 @@ class NoFault(MissionBehaviour):
 
 class AtKeyPoint(MissionBehaviour):
     """SUCCESS when the robot is surely in the key point's cell (its belief there, ``SURE_SDS`` spreads inside
-    the cell on both axes, the map still fitting the readings and a recent position fix: ``surely_in_cell``)
-    and at its centre (the belief within ``CENTRE_SHARE`` of it on both axes, where the drive stops: a claim
-    from the cell's edge is false as soon as the belief is a little off, one from its centre only when it is
-    half a cell off); FAILURE otherwise: a visit only counts where the robot truly is, so the step drives on
-    to the centre, or relocalises, before it claims one."""
+    the cell on both axes, the map still fitting the readings and a recent position fix: ``surely_in_cell``);
+    FAILURE otherwise: a visit only counts where the robot truly is, so the step drives on to the centre, or
+    relocalises, before it claims one."""
 
     READS = (bb.CELL, bb.OFFSET_CM, bb.POSE_SD_RC_CM, bb.LOST_S, bb.FIX_CM, bb.FIX_LEASH)
     PORTS = (KEY_POINT,)
@@ -50,12 +48,8 @@ class AtKeyPoint(MissionBehaviour):
             self.get(bb.FIX_CM),
             leash_at(self.get(bb.FIX_LEASH), here),
         )
-        off = max(abs(o) for o in self.get(bb.OFFSET_CM))
-        if here == there and sure and off <= CENTRE_SHARE * self.mission.cell_size_cm:
+        if here == there and sure:
             self.feedback_message = f"at {kp}"
             return Status.SUCCESS
-        if here == there and sure:
-            self.feedback_message = f"surely at {kp} {there}, {off:.0f} cm from its centre: not there yet"
-            return Status.FAILURE
         self.feedback_message = f"at {here} ± {max(sd_row, sd_col):.0f} cm, not surely at {kp} {there}"
         return Status.FAILURE

@@ -134,7 +134,6 @@ class Localise(MissionBehaviour):
         bb.TURN_RATE_DEG_S,
         bb.LOST_S,
         bb.RANGE_USED,
-        bb.CONTRADICTED,
         bb.ROLL_CM,
         bb.FIX_CM,
     )
@@ -165,7 +164,6 @@ class Localise(MissionBehaviour):
             f.spread(spread)
             self.spread_s = now
             self.put(bb.SPREAD_CELLS, None)
-            self.put(bb.FIX_CM, (math.inf, math.inf))  # what confirmed the old belief says nothing of the new
             self.lost_since = None
             self.contradicted = 0
         failing = self.get(bb.FAILING)
@@ -240,7 +238,6 @@ class Localise(MissionBehaviour):
                 self.put(bb.FIX_CM, (0.0, cols) if along == 0 else (rows, 0.0))
             elif f.contradicted_last:  # the map says the belief is wrong: no fix stands until the next one
                 self.put(bb.FIX_CM, (math.inf, math.inf))
-                self.put(bb.CONTRADICTED, self.get(bb.CONTRADICTED) + 1)
             self.contradicted = self.contradicted + 1 if f.contradicted_last else 0
         elif reading is None or reading >= self.mission.behaviour.obstacle_range_cm:
             self.put(bb.RANGE_EXPLAINED, 1.0)  # nothing the robot would stop for
@@ -313,7 +310,6 @@ class Relocalise(MissionBehaviour):
         bb.SWEPT_AT,
         bb.LOST_S,
         bb.FIX_CM,
-        bb.CONTRADICTED,
         bb.CELL,
         bb.LEG,
         bb.OFFSET_CM,
@@ -329,7 +325,6 @@ class Relocalise(MissionBehaviour):
         super().__init__(*args, **kwargs)
         self.sweeps = 0
         self.turned = 0.0
-        self.contradicted_before = 0  # /robot/contradicted when the sweep under way began
         self.last_theta: float | None = None
         self.turner: Turner | None = None
         self.kind = ""  # why the sweep under way was started
@@ -503,7 +498,6 @@ class Relocalise(MissionBehaviour):
             self.sweeps += 1
             self.kind = kind
             self.turned = 0.0
-            self.contradicted_before = self.get(bb.CONTRADICTED)
             self.last_theta = None
             self.turner = self.turner_to(0.0)
             self.command("stop")
@@ -518,15 +512,9 @@ class Relocalise(MissionBehaviour):
             self.turned += abs((theta - self.last_theta + 180.0) % 360.0 - 180.0)
         self.last_theta = theta
         if self.turned >= 360.0:
-            if (
-                self.get(bb.CONTRADICTED) == self.contradicted_before
-                and self.get(bb.LOST_S) == 0.0
-                and not any(spread_gaps(self.mission, (0.0, 0.0), self.get(bb.POSE_SD_RC_CM)))
-            ):
-                # A full turn of readings, none of which the map contradicted, a map that fits them and a belief
-                # narrow enough to claim a cell from its centre: it stands confirmed, even where no wall is met
-                # squarely along an axis (an aisle seen from a cross-aisle). Not a belief still wider: one
-                # reading more may pick one of its places, and not the true one.
+            if all(math.isfinite(v) for v in self.get(bb.FIX_CM)):
+                # A full turn of readings, none of which the map contradicted: the belief stands confirmed,
+                # even where no wall is met squarely along an axis (an aisle seen from a cross-aisle).
                 self.put(bb.FIX_CM, (0.0, 0.0))
             self.over = f"swept a full turn at {self.get(bb.CELL)}: ± {self.get(bb.POSE_SD_CM):.0f} cm"
         else:

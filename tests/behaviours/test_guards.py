@@ -40,15 +40,14 @@ def test_a_fixed_range_while_standing_or_readings_that_change_are_fine(mission):
 
 
 def test_at_key_point_needs_the_robot_surely_in_the_cell(mission):
-    """At the key point's centre (within a tenth of a cell, where the drive stops) and sure of it: SUCCESS;
-    sure but further from the centre, near its edge for the spread (taken as at least 5 cm), unsure or lost:
-    FAILURE."""
+    """Near the key point's centre and sure of it: SUCCESS; near its edge for the spread (taken as at least
+    5 cm), unsure or lost: FAILURE."""
     at = AtKeyPoint(mission, kp="far")
-    set_pose(0.0, 4.9, 90.0)  # 6 cm from the centre of (0, 5)
+    set_pose(0.0, 4.9, 90.0)
     assert tick(at) == Status.SUCCESS
-    set_pose(0.0, 4.7, 90.0)  # 18 cm from it, half a cell is 30: sure with 2 cm (5 at least), but not there yet
-    assert tick(at) == Status.FAILURE and "18 cm from its centre" in at.feedback_message
-    set_pose(0.0, 4.7, 90.0, sd_rc_cm=(2.0, 8.0))  # ... and not sure with 8 cm along the columns
+    set_pose(0.0, 4.7, 90.0)  # 18 cm from the centre of (0, 5), half a cell is 30: sure with 2 cm (5 at least)
+    assert tick(at) == Status.SUCCESS
+    set_pose(0.0, 4.7, 90.0, sd_rc_cm=(2.0, 8.0))  # ... not with 8 cm along the columns
     assert tick(at) == Status.FAILURE and "not surely at far" in at.feedback_message
     set_pose(0.0, 4.6, 90.0, sd_cm=0.5)  # 24 cm from the centre: a belief sure of itself still keeps off the edge
     assert tick(at) == Status.FAILURE

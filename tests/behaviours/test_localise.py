@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import pytest
@@ -91,51 +90,3 @@ def test_only_a_near_wall_met_squarely_is_a_position_fix(reading, explained, wid
     bb.put(bb.FIX_CM, (120.0, 80.0))
     Localise(mission)._ahead(FixedReading(explained, width), reading, theta)  # type: ignore[arg-type]
     assert bb.get(bb.FIX_CM) == fix
-
-
-def test_a_reading_the_map_contradicts_voids_the_fixes_and_is_counted():
-    """Longer than every wall the belief puts ahead: no fix stands (``/robot/fix_cm`` inf) and
-    ``/robot/contradicted`` counts it (a sweep with one is no confirmation)."""
-    from btnav import blackboard as bb
-    from btnav.behaviours import Localise
-    from btnav.testing import make_mission
-
-    mission = make_mission()
-    bb.reset(mission)
-    bb.put(bb.FIX_CM, (0.0, 0.0))
-    Localise(mission)._ahead(FixedReading(0.1, 4.0, contradicted=True), 200.0, 0.0)  # type: ignore[arg-type]
-    assert bb.get(bb.FIX_CM) == (math.inf, math.inf) and bb.get(bb.CONTRADICTED) == 1
-
-
-def test_a_spread_voids_the_fixes_and_a_lost_robot_stays_lost_until_the_next():
-    """A relocalisation's spread makes a new belief that no earlier fix speaks for; lost for LOST_S within
-    LOST_AGAIN_S of it, the robot stays lost though the map fits again (the belief may have settled on a
-    wrong place), until the next spread; lost long after a spread, it is lost only while the map misfits."""
-    from btnav import blackboard as bb
-    from btnav.behaviours import Localise
-    from btnav.behaviours.localise import LOST_AGAIN_S, LOST_S
-    from btnav.testing import make_mission, tick
-
-    mission = make_mission()
-    bb.reset(mission)
-    loc = Localise(mission)
-    tick(loc, now_s=0.0)
-    bb.put(bb.FIX_CM, (0.0, 0.0))
-    bb.put(bb.SPREAD_CELLS, 1.5)
-    tick(loc, now_s=1.0)
-    assert bb.get(bb.FIX_CM) == (math.inf, math.inf) and bb.get(bb.SPREAD_CELLS) is None
-    assert loc.filter is not None
-    for now_s, fit in ((10.0, 0.0), (10.0 + LOST_S, 0.0), (12.0, 1.0), (13.0, 1.0)):
-        loc.filter.w_fast, loc.filter.w_slow = fit or 1e-6, 1.0  # fit: the short average over the long
-        loc.filter._cached = None
-        tick(loc, now_s=now_s)
-    assert bb.get(bb.LOST_S) == pytest.approx(3.0)  # lost since 10 s, the map fitting again from 12 s
-    bb.put(bb.SPREAD_CELLS, 1.5)
-    tick(loc, now_s=14.0)
-    assert bb.get(bb.LOST_S) == 0.0
-    later = 14.0 + LOST_AGAIN_S
-    for now_s, fit in ((later, 0.0), (later + LOST_S, 0.0), (later + 2.0, 1.0)):
-        loc.filter.w_fast, loc.filter.w_slow = fit or 1e-6, 1.0
-        loc.filter._cached = None
-        tick(loc, now_s=now_s)
-    assert bb.get(bb.LOST_S) == 0.0

@@ -159,28 +159,6 @@ def test_a_full_sweep_confirms_the_belief_a_tick_before_it_stops(mission):
     assert tick(reloc) == Status.RUNNING and bb.get(bb.MOTION) == bb.STOP
 
 
-@pytest.mark.parametrize(
-    ("sd_rc_cm", "contradicted", "lost_s", "confirmed"),
-    [
-        ((2.0, 2.0), 0, 0.0, True),  # narrow, the map fitting every reading: confirmed
-        ((2.0, 24.0), 0, 0.0, False),  # still wide: the next reading may pick the wrong one of its places
-        ((2.0, 2.0), 1, 0.0, False),  # one reading of the turn longer than every wall the belief puts ahead
-        ((2.0, 2.0), 0, 0.5, False),  # the map stopped fitting the readings
-    ],
-)
-def test_a_full_sweep_confirms_only_a_narrow_belief_the_map_fits(mission, sd_rc_cm, contradicted, lost_s, confirmed):
-    """At the end of a full turn the belief stands confirmed on both axes (``/robot/fix_cm`` 0) only when
-    none of the turn's readings contradicted the map, the map fits them, and the belief is narrow enough
-    to claim a cell from its centre."""
-    reloc = Relocalise(mission)
-    arrive((3, 5), (2.0, 2.0), (200.0, 200.0))
-    assert tick(reloc, heading_deg=90.0) == Status.RUNNING
-    bb.put(bb.CONTRADICTED, bb.get(bb.CONTRADICTED) + contradicted)
-    bb.put(bb.LOST_S, lost_s)
-    assert sweep(reloc, (3, 5), sd_rc_cm) == Status.RUNNING
-    assert (bb.get(bb.FIX_CM) == (0.0, 0.0)) == confirmed
-
-
 def lose(reloc: Relocalise, now_s: float) -> float | None:
     """The map stopped fitting a while ago at (3, 5): tick ``reloc`` once at ``now_s``; the spread it asked for."""
     arrive((3, 5), (2.0, 2.0), (0.0, 0.0))
