@@ -90,3 +90,38 @@ def test_only_a_near_wall_met_squarely_is_a_position_fix(reading, explained, wid
     bb.put(bb.FIX_CM, (120.0, 80.0))
     Localise(mission)._ahead(FixedReading(explained, width), reading, theta)  # type: ignore[arg-type]
     assert bb.get(bb.FIX_CM) == fix
+
+
+def test_lost_soon_after_a_spread_the_robot_stays_lost_until_the_next():
+    """Lost for LOST_S within LOST_AGAIN_S of a relocalisation's spread, the robot stays lost though the map
+    fits again (the belief may have settled on a wrong place that explains what it sees), until the next
+    spread; lost long after a spread, it is lost only while the map misfits."""
+    from btnav import blackboard as bb
+    from btnav.behaviours import Localise
+    from btnav.behaviours.localise import LOST_AGAIN_S, LOST_S
+    from btnav.testing import make_mission, tick
+
+    mission = make_mission()
+    bb.reset(mission)
+    loc = Localise(mission)
+    tick(loc, now_s=0.0)
+    bb.put(bb.SPREAD_CELLS, 1.5)
+    tick(loc, now_s=1.0)
+    assert loc.filter is not None and bb.get(bb.SPREAD_CELLS) is None
+
+    def misfit(now_s: float, fit: float) -> None:
+        assert loc.filter is not None
+        loc.filter.w_fast, loc.filter.w_slow = fit, 1.0  # the fit: the readings' short average over the long
+        loc.filter._cached = None
+        tick(loc, now_s=now_s)
+
+    for now_s, fit in ((10.0, 1e-6), (10.0 + LOST_S, 1e-6), (12.0, 1.0), (13.0, 1.0)):
+        misfit(now_s, fit)
+    assert bb.get(bb.LOST_S) == pytest.approx(3.0)  # lost since 10 s, the map fitting again from 12 s
+    bb.put(bb.SPREAD_CELLS, 1.5)
+    tick(loc, now_s=14.0)
+    assert bb.get(bb.LOST_S) == 0.0
+    later = 14.0 + LOST_AGAIN_S
+    for now_s, fit in ((later, 1e-6), (later + LOST_S, 1e-6), (later + 2.0, 1.0)):
+        misfit(now_s, fit)
+    assert bb.get(bb.LOST_S) == 0.0
