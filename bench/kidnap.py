@@ -33,15 +33,14 @@ def first_stand(path: Path, tmp: Path, seed: int, after_s: float) -> tuple[float
     """When the robot first stands still from ``after_s`` on (a tick that commands a stop after one that
     did, the true pose unchanged) and the cell it truly stands in: where the kidnap carries it from, so
     that it is carried one cell, as the issue asks (it drives on from where it was at ``after_s``)."""
-    seen: list[tuple[float, list[float]]] = []
+    last: list[tuple[float, list[float]]] = []  # the tick before: (time, true pose)
     stand: list[tuple[float, tuple[int, int]]] = []
 
     def on_tick(view: api.TickView) -> None:
         pose = view.true_pose or [0.0, 0.0, 0.0]
-        last = seen[-1] if seen else None
-        seen.append((view.now_s, pose))
-        if not stand and last is not None and last[0] >= after_s and view.motion.action == "stop" and last[1] == pose:
-            stand.append((last[0], (math.floor(pose[0] + 0.5), math.floor(pose[1] + 0.5))))
+        if not stand and last and last[0][0] >= after_s and view.motion.action == "stop" and last[0][1] == pose:
+            stand.append((last[0][0], (math.floor(pose[0] + 0.5), math.floor(pose[1] + 0.5))))
+        last[:] = [(view.now_s, pose)]
 
     api.run_mission(
         path,
