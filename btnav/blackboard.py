@@ -63,6 +63,7 @@ POSE_SD_RC_CM: Key[tuple[float, float]] = Key("/robot/pose_sd_rc_cm")
 SWEPT_AT: Key[Cell | None] = Key("/robot/swept_at")
 FIX_CM: Key[tuple[float, float]] = Key("/robot/fix_cm")
 FIX_LEASH: Key[tuple[Cell, float] | None] = Key("/robot/fix_leash")
+EDGE_NATS: Key[tuple[float, float] | None] = Key("/robot/edge_nats")
 POSE_FIT: Key[float] = Key("/robot/pose_fit")
 COMPASS_BIAS_DEG: Key[float] = Key("/robot/compass_bias_deg")
 RANGE_EXPECTED_CM: Key[float] = Key("/robot/range_expected_cm")
@@ -109,6 +110,7 @@ def initial_state(mission: Mission) -> dict[Key[Any], Any]:
         SWEPT_AT: None,
         FIX_CM: (0.0, 0.0),
         FIX_LEASH: None,
+        EDGE_NATS: None,
         POSE_FIT: 1.0,
         COMPASS_BIAS_DEG: 0.0,
         RANGE_EXPECTED_CM: math.inf,
@@ -152,6 +154,7 @@ KEYS: tuple[Key[Any], ...] = (
     SWEPT_AT,
     FIX_CM,
     FIX_LEASH,
+    EDGE_NATS,
     POSE_FIT,
     COMPASS_BIAS_DEG,
     RANGE_EXPECTED_CM,

@@ -23,6 +23,8 @@ from btnav.planning.grid import Cell, step, turn
 __all__ = [
     "CENTRE_SHARE",
     "CLAIM_FLOOR_CM",
+    "CLAIM_NATS",
+    "EDGE_MARGIN_CELLS",
     "ECHO_HOLD_S",
     "EXPLAINED_MIN",
     "FIX_CELLS",
@@ -69,8 +71,14 @@ SURE_SDS = 2.0
 #: ... the spread taken as at least this: what the filter's own spread leaves out (a model that is not
 #: quite the robot), so that a belief sure of itself still keeps off the cell's edge before it claims it.
 CLAIM_FLOOR_CM = 5.0
-#: ... and a reading the map explained (a position fix) within this many cells of driving.
+#: ... and a reading the map explained (a position fix) within this many cells of driving ...
 FIX_CELLS = 1.5
+#: ... and the readings of that driving fitting the belief better by this many nats (20 : 1) on each axis
+#: than the same belief moved this share of a cell past the cell's nearer edge (``/robot/edge_nats``): a
+#: belief sure of itself, a third of a cell off, claimed key points from beside them (every false success
+#: of the soak was one), and the readings it had said as much.
+CLAIM_NATS = 3.0
+EDGE_MARGIN_CELLS = 0.05
 #: A belief spread across the way is judged against walls up to this many cells to either side (as far as
 #: SURE_SDS spreads reach): the robot may truly be there.
 BESIDE_MAX_CELLS = 4
@@ -86,14 +94,16 @@ def surely_in_cell(
     lost_s: float,
     fix_cm: tuple[float, float],
     leash_cm: float = 0.0,
+    edge_nats: tuple[float, float] | None = None,
 ) -> bool:
     """Whether a belief ``offset_cm`` from a cell's centre, spread ``sd_rc_cm`` along rows and columns (at
     least ``CLAIM_FLOOR_CM``), puts the robot surely inside that cell: what a visit needs before it is claimed.
     The map must fit the readings (``lost_s`` 0) and have confirmed the belief on both axes with a position
     fix within ``FIX_CELLS`` of driving (``fix_cm``, along rows and columns; ``leash_cm`` more on the way
     back from a trip to fetch one): a robot carried off while it stood, and driven on where nothing is
-    within reach, is as sure of itself as ever, and wrong."""
-    return lost_s == 0.0 and not any(claim_gaps(mission, offset_cm, sd_rc_cm, fix_cm, leash_cm))
+    within reach, is as sure of itself as ever, and wrong. The readings of that driving must also rule out
+    the cells next door (``edge_nats``, when the filter weighed them: see :data:`CLAIM_NATS`)."""
+    return lost_s == 0.0 and not any(claim_gaps(mission, offset_cm, sd_rc_cm, fix_cm, leash_cm, edge_nats))
 
 
 def claim_gaps(
@@ -102,12 +112,16 @@ def claim_gaps(
     sd_rc_cm: tuple[float, float],
     fix_cm: tuple[float, float],
     leash_cm: float = 0.0,
+    edge_nats: tuple[float, float] | None = None,
 ) -> tuple[bool, bool]:
     """Along which axes (rows, columns) the belief falls short of a claim (see :func:`surely_in_cell`): too
-    near the cell's edge for its spread, or not confirmed by a fix within ``FIX_CELLS`` (+ ``leash_cm``) of
-    driving."""
+    near the cell's edge for its spread, not confirmed by a fix within ``FIX_CELLS`` (+ ``leash_cm``) of
+    driving, or not ruling out the cell next door (``edge_nats`` under :data:`CLAIM_NATS`; None: not
+    weighed)."""
     limit = fix_limit_cm(mission, leash_cm)
-    row, col = (wide or fix > limit for wide, fix in zip(spread_gaps(mission, offset_cm, sd_rc_cm), fix_cm))
+    nats = edge_nats if edge_nats is not None else (math.inf, math.inf)
+    gaps = spread_gaps(mission, offset_cm, sd_rc_cm)
+    row, col = (wide or fix > limit or n < CLAIM_NATS for wide, fix, n in zip(gaps, fix_cm, nats))
     return row, col
 
 

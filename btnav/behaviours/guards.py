@@ -28,11 +28,12 @@ class NoFault(MissionBehaviour):
 
 class AtKeyPoint(MissionBehaviour):
     """SUCCESS when the robot is surely in the key point's cell (its belief there, ``SURE_SDS`` spreads inside
-    the cell on both axes, the map still fitting the readings and a recent position fix: ``surely_in_cell``);
+    the cell on both axes, the map still fitting the readings, a recent position fix, and those readings
+    ruling out the cells next door: ``surely_in_cell``);
     FAILURE otherwise: a visit only counts where the robot truly is, so the step drives on to the centre, or
     relocalises, before it claims one."""
 
-    READS = (bb.CELL, bb.OFFSET_CM, bb.POSE_SD_RC_CM, bb.LOST_S, bb.FIX_CM, bb.FIX_LEASH)
+    READS = (bb.CELL, bb.OFFSET_CM, bb.POSE_SD_RC_CM, bb.LOST_S, bb.FIX_CM, bb.FIX_LEASH, bb.EDGE_NATS)
     PORTS = (KEY_POINT,)
     NAME = "At {kp}?"
 
@@ -47,6 +48,7 @@ class AtKeyPoint(MissionBehaviour):
             self.get(bb.LOST_S),
             self.get(bb.FIX_CM),
             leash_at(self.get(bb.FIX_LEASH), here),
+            self.get(bb.EDGE_NATS),
         )
         if here == there and sure:
             self.feedback_message = f"at {kp}"

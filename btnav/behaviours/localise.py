@@ -24,12 +24,14 @@ from py_trees.common import Status
 
 from btnav import blackboard as bb
 from btnav.behaviours.base import (
+    EDGE_MARGIN_CELLS,
     EXPLAINED_MIN,
     TURN_READS,
     TURN_WRITES,
     MissionBehaviour,
     claim_gaps,
     confirmed,
+    fix_limit_cm,
     leash_at,
     spread_gaps,
     surely_in_cell,
@@ -117,6 +119,7 @@ class Localise(MissionBehaviour):
         bb.TURN_RATE_DEG_S,
         bb.ROLL_CM,
         bb.FIX_CM,
+        bb.FIX_LEASH,
         bb.BLOCKED,
     )
     WRITES = (
@@ -136,6 +139,7 @@ class Localise(MissionBehaviour):
         bb.RANGE_USED,
         bb.ROLL_CM,
         bb.FIX_CM,
+        bb.EDGE_NATS,
     )
 
     NAME = "Localise"
@@ -151,6 +155,8 @@ class Localise(MissionBehaviour):
         self.last_action = "stop"
         self.rolling: tuple[int, int] | None = None  # the counts when the motors last stopped from a drive
         self.last_ticks: tuple[int, int] | None = None
+        self.key_cells = frozenset(self.mission.keypoints.values())
+        self.edge_for: tuple[Any, ...] | None = None  # what /robot/edge_nats was last weighed for
 
     def update(self) -> Status:
         now = self.get(bb.NOW_S)
@@ -204,11 +210,32 @@ class Localise(MissionBehaviour):
         )
         self.lost_since = (self.lost_since or now) if lost or latched else None
         self.put(bb.LOST_S, 0.0 if self.lost_since is None else now - self.lost_since)
+        self._edge(f, est)
         self.feedback_message = (
             f"at ({est.row:.2f}, {est.col:.2f}) facing {est.theta_deg:.0f}°, ± {est.sd_cm:.0f} cm, "
             f"compass bias {est.bias_deg:+.1f}°, fit {est.fit:.2f}"
         )
         return Status.SUCCESS
+
+    def _edge(self, f: ParticleFilter, est: Any) -> None:
+        """``/robot/edge_nats``: in a key point's cell, once nothing else stands against a claim there, how
+        well the readings of the driving a claim may rest on rule out the cells next door (None elsewhere,
+        and when a claim fails anyway: weighing costs most of a millisecond). Weighed again on each new
+        reading, and when the belief moves a centimetre."""
+        cell = self.get(bb.CELL)
+        offset, sd_rc, fix_cm = self.get(bb.OFFSET_CM), self.get(bb.POSE_SD_RC_CM), self.get(bb.FIX_CM)
+        leash = leash_at(self.get(bb.FIX_LEASH), cell)
+        lost_s = self.get(bb.LOST_S)
+        if cell not in self.key_cells or not surely_in_cell(self.mission, offset, sd_rc, lost_s, fix_cm, leash):
+            self.edge_for = None
+            self.put(bb.EDGE_NATS, None)
+            return
+        size = self.mission.cell_size_cm
+        key = (cell, f.readings, leash, round(est.row * size), round(est.col * size))
+        if key != self.edge_for:
+            self.edge_for = key
+            within = fix_limit_cm(self.mission, leash)
+            self.put(bb.EDGE_NATS, f.edge_nats(cell[0], cell[1], EDGE_MARGIN_CELLS, within))
 
     def _people_near(self, now_s: float) -> bool:
         """Whether obstacles the robot waits for or goes round (``/mission/blocked``) stand in or next to its
@@ -310,6 +337,7 @@ class Relocalise(MissionBehaviour):
         bb.SWEPT_AT,
         bb.LOST_S,
         bb.FIX_CM,
+        bb.EDGE_NATS,
         bb.CELL,
         bb.LEG,
         bb.OFFSET_CM,
@@ -365,7 +393,7 @@ class Relocalise(MissionBehaviour):
                 self.get(bb.LOST_S),
             )
             leash = leash_at(self.get(bb.FIX_LEASH), here)
-            unsure = not surely_in_cell(self.mission, offset, sd_rc, lost_s, fix_cm, leash)
+            unsure = not surely_in_cell(self.mission, offset, sd_rc, lost_s, fix_cm, leash, self.get(bb.EDGE_NATS))
             if unsure and (run is None or not confirmed(self.mission, lost_s, fix_cm, leash)):
                 why = f"not surely in {here}, the leg's end: ± {max(sd_rc):.0f} cm, {max(fix_cm):.0f} cm since a fix"
                 return "goal", why
@@ -384,7 +412,7 @@ class Relocalise(MissionBehaviour):
         gaps = (
             spread_gaps(self.mission, offset, sd_rc)
             if spread_only
-            else claim_gaps(self.mission, offset, sd_rc, self.get(bb.FIX_CM), leash)
+            else claim_gaps(self.mission, offset, sd_rc, self.get(bb.FIX_CM), leash, self.get(bb.EDGE_NATS))
         )
         return tuple(sorted((a for a in (0, 1) if gaps[a]), key=lambda a: -sd_rc[a]))
 

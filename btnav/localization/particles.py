@@ -163,11 +163,14 @@ class ParticleFilter:
         self._drive_var = m.drive_sd**2  # how much one drive's scale differs from the robot's, learned
         self._drawn_var = 0.0  # the spread the current drive's scale was drawn with
         self._cached: PoseEstimate | None = None
+        #: how far the robot has driven (cm, turns in place not counted): what a reading's age is told in
+        self.travel_cm = 0.0
         # The last readings weighed, with the believed pose each was read from (x, y, heading, range, 1 where
-        # the map did not explain it), for the alias check; how many were recorded since the belief was set;
-        # each one's log-likelihood from the believed pose and the eight one cell off, once computed.
+        # the map did not explain it, travel_cm then), for the alias check and the edge check; how many were
+        # recorded since the belief was set; each one's log-likelihood from the believed pose and the eight one
+        # cell off, once computed.
         window = max(p.filter.alias_windows)
-        self._recent = np.zeros((5, window))
+        self._recent = np.zeros((6, window))
         self._recorded = 0
         self._scores = np.zeros((_NEIGHBOURS.shape[0], window))
         self._scored = np.zeros(window, dtype=bool)
@@ -298,6 +301,7 @@ class ParticleFilter:
             self.field.end_drive()
         self._forward = forward
         dl, dr = self.odometry.step(now_s, ticks)
+        self.travel_cm += abs(0.5 * (dl + dr))
         dth = math.degrees((dl - dr) / self.params.motion.track_cm)
         tick_s = now_s - self._last_s if self._last_s is not None else 0.0
         if tick_s > 0.0:
@@ -456,7 +460,7 @@ class ParticleFilter:
         # box), even where the far reading's noise leaves it short of too near; only a longer one contradicts.
         unexpected = self.explained_last < 0.5 and range_cm < nearest
         self.contradicted_last = self.explained_last < 0.5 and not unexpected
-        self._record(range_cm, norm, too_near or self.explained_last < 0.5)
+        self._record(range_cm, too_near or self.explained_last < 0.5)
         if too_near:
             # Weighed, such a reading pulls the belief (and the heading) to wherever a wall grazes the cone
             # that near, and the person is then "explained"; so it weighs nothing here, and the behaviours
@@ -472,17 +476,19 @@ class ParticleFilter:
             like = np.where(w > 0.0, like, total * norm)
         self.w = self.w * like
 
-    def _record(self, range_cm: float, norm: float, unexplained: bool) -> None:
-        """Keep a reading with the believed pose it was read from, for the alias check."""
+    def _record(self, range_cm: float, unexplained: bool) -> None:
+        """Keep a reading with the believed pose it was read from (the weights sum to 1 here), for the alias
+        check and the edge check."""
         s, w = self.s, self.w
         k = self._recorded % self._recent.shape[1]
         self._scored[k] = False
         self._recent[:, k] = (
-            float(s[X] @ w) * norm,
-            float(s[Y] @ w) * norm,
-            self.heading.theta + float(s[PSI] @ w) * norm,
+            float(s[X] @ w),
+            float(s[Y] @ w),
+            self.heading.theta + float(s[PSI] @ w),
             range_cm,
             float(unexplained),
+            self.travel_cm,
         )
         self._recorded += 1
 
@@ -513,7 +519,7 @@ class ParticleFilter:
             return
         todo = newest[~self._scored[newest]]
         if todo.size:
-            self._scores[:, todo] = self._neighbour_scores(self._recent[:, todo])
+            self._scores[:, todo] = self._shifted_scores(self._recent[:, todo], _NEIGHBOURS)
             self._scored[todo] = True
         gain = np.cumsum(self._scores[1:, newest] - self._scores[0, newest], axis=1)  # (shift, window length)
         for length in f.alias_windows:
@@ -522,13 +528,37 @@ class ParticleFilter:
                 self.aliased = (int(_NEIGHBOURS[best, 0]), int(_NEIGHBOURS[best, 1]))
                 return
 
-    def _neighbour_scores(self, rec: np.ndarray) -> np.ndarray:
+    def edge_nats(self, row: int, col: int, margin_cells: float, within_cm: float) -> tuple[float, float]:
+        """How much better (nats) the readings of the last ``within_cm`` of driving fit the belief than the same
+        belief moved just outside cell (``row``, ``col``), ``margin_cells`` past its edge, along rows and along
+        columns (the worse of the two sides of each axis): whether they rule out the robot being next door."""
+        size = self._recent.shape[1]
+        newest = (self._recorded - 1 - np.arange(min(self._recorded, size))) % size
+        newest = newest[self.travel_cm - self._recent[5, newest] <= within_cm]
+        if newest.size == 0:
+            return 0.0, 0.0
+        est = self.estimate()
+        edge = 0.5 + margin_cells
+        shifts = np.array(
+            [
+                (0.0, 0.0),
+                (row - edge - est.row, 0.0),
+                (row + edge - est.row, 0.0),
+                (0.0, col - edge - est.col),
+                (0.0, col + edge - est.col),
+            ]
+        )
+        total = self._shifted_scores(self._recent[:, newest], shifts).sum(axis=1)
+        gain = total[0] - total[1:]
+        return float(min(gain[0], gain[1])), float(min(gain[2], gain[3]))
+
+    def _shifted_scores(self, rec: np.ndarray, shifts: np.ndarray) -> np.ndarray:
         """Log-likelihood of each recorded reading (columns of ``rec``) from its believed pose shifted by each
-        of ``_NEIGHBOURS`` (rows); the cone cast as the range table does (every wall in it; the nearest
-        that echoes)."""
+        of ``shifts`` (rows: rows, columns, in cells); the cone cast as the range table does (every wall in
+        it; the nearest that echoes)."""
         r, cs = self.params.range, self.cell_cm
-        x = rec[X][None, :] + cs * _NEIGHBOURS[:, 1:2]  # (shift, reading)
-        y = rec[Y][None, :] + cs * _NEIGHBOURS[:, 0:1]
+        x = rec[X][None, :] + cs * shifts[:, 1:2]  # (shift, reading)
+        y = rec[Y][None, :] + cs * shifts[:, 0:1]
         off_map = (x < 0.0) | (x > self._max_x) | (y < 0.0) | (y > self._max_y)
         shape = (*x.shape, self._cone.size)  # (shift, reading, ray)
         d, square = cast_faces(

@@ -106,7 +106,14 @@ def test_live_run_in_the_browser(serve, browser, screenshots):
     assert "°" in text(browser, "dial-text") and text(browser, "command")
     browser.save_screenshot(str(screenshots / "live-running.png"))
     browser.find_element("id", "stop").click()
-    poll(lambda: text(browser, "run-status") == "stopped", what="the page saying stopped")
+
+    def page_and_run() -> str:
+        page = js(browser, "return [BT.snapshot.tick, BT.snapshot.status, document.getElementById('conn').textContent]")
+        ended = run.proc.poll()
+        said = run.finish(10)[1:] if ended is not None else ("", "".join(run.stderr_lines))
+        return f"page at tick {page[0]}, status {page[1]}, connection {page[2]!r}; run exit {ended}: {said}"
+
+    poll(lambda: text(browser, "run-status") == "stopped", what="the page saying stopped", explain=page_and_run)
     assert "stopped from the viewer" in text(browser, "report-reason")
     browser.save_screenshot(str(screenshots / "live-stopped.png"))
     code, out, _ = run.finish()

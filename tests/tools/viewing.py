@@ -23,15 +23,21 @@ T = TypeVar("T")
 SCHEMA = json.loads((REPO / "btnav" / "tools" / "view" / "snapshot.schema.json").read_text())
 
 
-def poll(fn: Callable[[], T | None], deadline_s: float = 30.0, what: str = "the condition") -> T:
-    """Call ``fn`` until it returns something truthy, or fail after ``deadline_s`` (never a fixed sleep)."""
+def poll(
+    fn: Callable[[], T | None],
+    deadline_s: float = 30.0,
+    what: str = "the condition",
+    explain: Callable[[], str] | None = None,
+) -> T:
+    """Call ``fn`` until it returns something truthy, or fail after ``deadline_s`` (never a fixed sleep),
+    saying what ``explain`` finds then."""
     end = time.monotonic() + deadline_s
     while True:
         value = fn()
         if value:
             return value
         if time.monotonic() > end:
-            pytest.fail(f"{what} did not happen within {deadline_s:g} s")
+            pytest.fail(f"{what} did not happen within {deadline_s:g} s" + (f"; {explain()}" if explain else ""))
         time.sleep(0.02)
 
 
