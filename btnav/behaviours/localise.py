@@ -24,6 +24,7 @@ from py_trees.common import Status
 
 from btnav import blackboard as bb
 from btnav.behaviours.base import (
+    CLAIM_NATS,
     EDGE_MARGIN_CELLS,
     EXPLAINED_MIN,
     TURN_READS,
@@ -82,6 +83,12 @@ CELL_HYSTERESIS_CM = 2.0
 SPEED_S = 0.25
 #: How far one stop's roll-on moves the learned roll-on (a running average over a few stops).
 ROLL_GAIN = 0.3
+
+
+def edge_words(edge_nats: tuple[float, float] | None) -> str:
+    """What ``/robot/edge_nats`` stands against a claim, in words ("" when nothing)."""
+    weak = [(axis, n) for axis, n in zip(("rows", "columns"), edge_nats or ()) if n < CLAIM_NATS]
+    return "".join(f", the readings do not rule out the next cell along the {a} ({n:.0f} nats)" for a, n in weak)
 
 
 def make_filter(mission: Mission) -> ParticleFilter:
@@ -396,7 +403,7 @@ class Relocalise(MissionBehaviour):
             unsure = not surely_in_cell(self.mission, offset, sd_rc, lost_s, fix_cm, leash, self.get(bb.EDGE_NATS))
             if unsure and (run is None or not confirmed(self.mission, lost_s, fix_cm, leash)):
                 why = f"not surely in {here}, the leg's end: ± {max(sd_rc):.0f} cm, {max(fix_cm):.0f} cm since a fix"
-                return "goal", why
+                return "goal", why + edge_words(self.get(bb.EDGE_NATS))
         if run is None:
             return None
         across = self.too_wide_across(run[1])
@@ -470,11 +477,14 @@ class Relocalise(MissionBehaviour):
         return self.radius
 
     def nothing_to_sweep_for(self, here: Cell) -> bool:
-        """Before the first sweep at a leg's end: the belief too wide along an axis that no wall faces
-        ``here`` along (a sweep would meet nothing squarely there; a fix too long ago alone, a clean sweep
-        mends)."""
-        wide = self.unsure_axes(spread_only=True)
-        return self.sweeps == 0 and bool(wide) and not any(sees_wall_along(self.mission.grid, here, a) for a in wide)
+        """At a leg's end, an axis that no wall faces ``here`` along (a sweep would meet nothing squarely
+        there) and that the claim lacks: before the first sweep, the belief too wide along it (a fix too long
+        ago alone, a clean sweep mends); after any, the readings not ruling out the next cell along it
+        (``/robot/edge_nats``, weighed once the sweep confirmed the belief)."""
+        edge = self.get(bb.EDGE_NATS)
+        weak = {a for a in (0, 1) if edge is not None and edge[a] < CLAIM_NATS}
+        wide = weak.union(self.unsure_axes(spread_only=True) if self.sweeps == 0 else ())
+        return bool(wide) and not any(sees_wall_along(self.mission.grid, here, a) for a in wide)
 
     def note(self, words: str) -> None:
         """An event of the mission's log."""

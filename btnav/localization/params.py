@@ -83,6 +83,9 @@ class FilterParams:
     alias_sd_cm: float = 15.0  #: ... and the belief is spread less than this (a wider one holds both) ...
     alias_nats: float = 20.0  #: ... and a belief a cell off that explains them better by this much wins ...
     alias_quiet_cells: float = 2.0  #: ... except this near where the belief was last spread
+    #: The edge check (a claim's) weighs at most this many of the newest readings: enough for a trip's fix
+    #: and its way back (a sweep is 72; 48 lost the fix on the way back and the trip was for nothing)
+    edge_readings: int = 192
     sub: int = 8  #: range table lattice: points per cell side (7.6 cm on 2 ft cells)
     bins: int = 288  #: range table headings (1.25 deg)
     table_cells: int = 192  #: range table: cells kept (least recently used dropped)

@@ -169,7 +169,7 @@ class ParticleFilter:
         # the map did not explain it, travel_cm then), for the alias check and the edge check; how many were
         # recorded since the belief was set; each one's log-likelihood from the believed pose and the eight one
         # cell off, once computed.
-        window = max(p.filter.alias_windows)
+        window = max(*p.filter.alias_windows, p.filter.edge_readings)
         self._recent = np.zeros((6, window))
         self._recorded = 0
         self._scores = np.zeros((_NEIGHBOURS.shape[0], window))
@@ -513,7 +513,7 @@ class ParticleFilter:
                 return
             self._quiet_at = None
         size = self._recent.shape[1]
-        n = min(self._recorded, size)
+        n = min(self._recorded, max(f.alias_windows))
         newest = (self._recorded - 1 - np.arange(n)) % size  # ring positions, newest first
         if self._recent[4, newest].sum() < f.alias_unexplained or self.estimate().sd_cm > f.alias_sd_cm:
             return
@@ -533,7 +533,7 @@ class ParticleFilter:
         belief moved just outside cell (``row``, ``col``), ``margin_cells`` past its edge, along rows and along
         columns (the worse of the two sides of each axis): whether they rule out the robot being next door."""
         size = self._recent.shape[1]
-        newest = (self._recorded - 1 - np.arange(min(self._recorded, size))) % size
+        newest = (self._recorded - 1 - np.arange(min(self._recorded, self.params.filter.edge_readings))) % size
         newest = newest[self.travel_cm - self._recent[5, newest] <= within_cm]
         if newest.size == 0:
             return 0.0, 0.0

@@ -56,3 +56,19 @@ def test_at_key_point_needs_the_robot_surely_in_the_cell(mission):
     set_pose(0.0, 5.0, 90.0)
     bb.put(bb.LOST_S, 0.5)  # the map has stopped fitting the readings
     assert tick(at) == Status.FAILURE
+
+
+def test_at_key_point_needs_the_readings_to_rule_out_the_cell_next_door(mission):
+    """Sure in the cell by its spread and fixes, but the readings fit the belief moved just past the cell's
+    edge about as well (``/robot/edge_nats`` under 3 on an axis): FAILURE; with 3 nats or more on both
+    axes, or nothing weighed (None), SUCCESS."""
+    at = AtKeyPoint(mission, kp="far")
+    set_pose(0.0, 4.9, 90.0)
+    bb.put(bb.EDGE_NATS, (40.0, 1.0))
+    assert tick(at) == Status.FAILURE and "not surely at far" in at.feedback_message
+    bb.put(bb.EDGE_NATS, (-20.0, 40.0))  # the readings prefer the cell next door along the rows
+    assert tick(at) == Status.FAILURE
+    bb.put(bb.EDGE_NATS, (3.0, 40.0))
+    assert tick(at) == Status.SUCCESS
+    bb.put(bb.EDGE_NATS, None)
+    assert tick(at) == Status.SUCCESS

@@ -136,3 +136,20 @@ def test_a_belief_a_cell_off_is_found_out() -> None:
 def test_a_belief_in_the_right_cell_is_not_doubted() -> None:
     """The same sweep from the belief that is right raises no doubt."""
     assert sweep((4.0, 2.0)).aliased is None
+
+
+def test_readings_of_a_wall_ahead_rule_out_the_cells_next_door_along_that_axis_only() -> None:
+    """Standing in (3, 7) of the open floor facing the wall 2.5 cells up, readings of it rule out the robot
+    standing just past the cell's top or bottom edge by far more than the claim's 3 nats; nothing says where
+    along the wall it stands (0). Readings further back than the driving asked about do not count."""
+    f = open_floor_filter()
+    f.reset(3.0, 7.0, 0.0)
+    wall_cm = 2.5 * CELL
+    for t in range(6):
+        f.update(1.1 * t, (0, 0), 0.0, wall_cm + 0.3 * (t % 2))
+    rows, cols = f.edge_nats(3, 7, 0.05, 91.0)
+    assert rows > 10.0 and abs(cols) < 0.5
+    assert f.edge_nats(3, 7, 0.05, 0.0) == (rows, cols)  # standing: every reading is within no driving
+    per_cm = MISSION.ticks_per_cell / CELL
+    f.update(7.0, (int(100 * per_cm), int(100 * per_cm)), 0.0, None)  # a metre up toward the wall, blind
+    assert f.edge_nats(2, 7, 0.05, 91.0) == (0.0, 0.0)
