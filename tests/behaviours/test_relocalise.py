@@ -194,3 +194,18 @@ def test_after_the_sweeps_a_wide_belief_drives_on_a_misfit_fails(mission, unfit,
     assert tick(reloc, now_s=40.0) == status
     if status == Status.FAILURE:
         assert bb.get(bb.FAULT).startswith("lost at (3, 5)")
+
+
+def test_readings_that_leave_the_next_cell_open_where_no_wall_faces_fetch_a_fix_at_once(mission):
+    """Sure by its spread and just confirmed, but the readings do not rule out the next cell along the columns
+    (``/robot/edge_nats`` under 3): where no wall faces the cell along them a sweep would meet nothing, so
+    the robot sets off for a fix at once, saying why; beside a wall that faces it along them, it sweeps."""
+    reloc = Relocalise(mission)
+    arrive((3, 5), (2.0, 2.0), (0.0, 0.0))
+    bb.put(bb.EDGE_NATS, (40.0, 0.5))
+    assert tick(reloc) == Status.SUCCESS and bb.get(bb.LEG)[-1] == (3, 8)
+    assert "the readings do not rule out the next cell along the columns (0 nats)" in reloc.feedback_message
+    reloc = Relocalise(mission)
+    arrive((3, 8), (2.0, 2.0), (0.0, 0.0))  # the map's east edge a cell away faces it along the columns
+    bb.put(bb.EDGE_NATS, (40.0, 0.5))
+    assert tick(reloc, heading_deg=90.0) == Status.RUNNING and bb.get(bb.LEG)[-1] == (3, 8)  # a sweep begins
