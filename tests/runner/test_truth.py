@@ -153,6 +153,19 @@ def open_floor() -> Mission:
     )
 
 
+def room() -> Mission:
+    """A 5 x 8 room: home (2, 1), the key point a four cells to its right, every wall within sonar range."""
+    return Mission(
+        name="room",
+        grid=Grid.from_rows(["." * 8] * 5),
+        cell_size_cm=CELL,
+        keypoints={"home": (2, 1), "a": (2, 5)},
+        start="home",
+        start_facing="right",
+        bearings=Bearings(forward=0, right=90, backward=180, left=270),
+    )
+
+
 def run_on(mission: Mission, robot: SimRobotConfig, trace: TraceWriter | None = None) -> RunResult:
     drivers = build_sim_drivers(mission, Scenario(robot=robot), seed=1)
     try:
@@ -162,17 +175,18 @@ def run_on(mission: Mission, robot: SimRobotConfig, trace: TraceWriter | None = 
 
 
 def test_slip_that_makes_the_robot_believe_it_arrived_is_not_a_success() -> None:
-    """With 30 % slip the robot counts three cells while it truly drives two: it believes a, truly misses it."""
+    """With 30 % slip the robot counts three cells while it truly drives two, on a floor where nothing is in
+    sonar range: its belief is in a's cell, but no reading confirms it (before the edge check it claimed a
+    there, truly two cells short), so it claims nothing and fails by name; the truth agrees."""
     result = run_on(open_floor(), SimRobotConfig(encoder_slip=0.3))
-    assert result.visited == ["a", "home"]
-    assert result.status == "failure" and result.exit_code != 0
-    assert result.reason.startswith("believed 2 of 2, truly 1: missed a, ")
-    assert result.truth is not None and result.truth["missed"] == ["a"] and result.truth["final_cell"] == [10, 10]
+    assert result.visited == [] and result.status == "failure" and result.exit_code != 0
+    assert result.reason.startswith("unsure at (10, 13)")
+    assert result.truth is not None and result.truth["visited"] == []
 
 
 def test_a_true_run_reports_its_truth_and_succeeds() -> None:
     """On the ideal robot the truth agrees: success, every key point truly visited, the error a few cm."""
-    result = run_on(open_floor(), SimRobotConfig())
+    result = run_on(room(), SimRobotConfig())
     assert result.status == "success" and result.exit_code == 0
     assert result.truth is not None and result.truth["visited"] == ["a", "home"] and result.truth["missed"] == []
     assert result.truth["max_error_cm"] < 10
@@ -180,13 +194,13 @@ def test_a_true_run_reports_its_truth_and_succeeds() -> None:
 
 def test_the_trace_carries_the_true_pose_in_cell_units(tmp_path: Path) -> None:
     """Every tick record has true_pose [row, col, theta] with cell (r, c) centred at (r, c); the end has truth."""
-    mission = open_floor()
+    mission = room()
     trace = TraceWriter.create(tmp_path / "t.jsonl", trace_header(mission, None, 1, 20.0, "sim"))
     run_on(mission, SimRobotConfig(), trace)
     records = [json.loads(line) for line in (tmp_path / "t.jsonl").read_text().splitlines()]
     ticks = [r for r in records if r["type"] == "tick"]
-    assert ticks[0]["true_pose"] == [10.0, 10.0, 90.0]
-    assert all(abs(t["true_pose"][0] - 10.0) < 0.2 and 9.5 <= t["true_pose"][1] <= 13.5 for t in ticks)
+    assert ticks[0]["true_pose"] == [2.0, 1.0, 90.0]
+    assert all(abs(t["true_pose"][0] - 2.0) < 0.2 and 0.5 <= t["true_pose"][1] <= 5.5 for t in ticks)
     assert records[-1]["report"]["truth"]["visited"] == ["a", "home"]
 
 
@@ -194,7 +208,7 @@ def test_a_visit_is_judged_where_the_robot_stood_when_the_tick_sensed_it() -> No
     """The tick that claims a carries the robot off as its command is acted on (what a kidnap does the moment
     a stop lets the robot stand): the claim was made, and true, where the robot stood when the tick read its
     sensors, so a counts as truly visited."""
-    mission = open_floor()
+    mission = room()
     drivers = build_sim_drivers(mission, Scenario(robot=SimRobotConfig()), seed=1)
     world, apply = drivers.world, drivers.motors.apply
     carried: list[tuple[float, float, float]] = []
@@ -203,12 +217,12 @@ def test_a_visit_is_judged_where_the_robot_stood_when_the_tick_sensed_it() -> No
         apply(motion)
         if "a" in bb.get(bb.VISITED) and not carried:
             carried.append(world.pose_rc())
-            world._y += 3 * CELL  # three rows off, at once, as the tick's command is acted on
+            world._y -= 2 * CELL  # two rows off, at once, as the tick's command is acted on
 
     drivers.motors.apply = apply_then_carry  # type: ignore[method-assign]
     try:
         result = Runner(mission, drivers, max_time_s=60.0).run()
     finally:
         drivers.close()
-    assert carried and cell_of(carried[0][:2]) == (10, 13)
+    assert carried and cell_of(carried[0][:2]) == (2, 5)
     assert result.truth is not None and result.truth["visited"][:1] == ["a"] and "a" not in result.truth["missed"]
