@@ -41,7 +41,7 @@ from btnav.behaviours.geometry import active_blocked, fixing_cell, sees_wall_alo
 from btnav.behaviours.ports import tunable
 from btnav.behaviours.turning import TURN_PORTS, Turner, TurnState
 from btnav.formats.mission import Mission
-from btnav.localization import LocalizationParams, MotionNoise, ParticleFilter, RangeNoise
+from btnav.localization import LocalizationParams, MotionNoise, ParticleFilter, PoseEstimate, RangeNoise
 from btnav.motion import STOP
 from btnav.planning.astar import astar
 from btnav.planning.grid import Cell
@@ -224,7 +224,7 @@ class Localise(MissionBehaviour):
         )
         return Status.SUCCESS
 
-    def _edge(self, f: ParticleFilter, est: Any) -> None:
+    def _edge(self, f: ParticleFilter, est: PoseEstimate) -> None:
         """``/robot/edge_nats``: in a key point's cell, once nothing else stands against a claim there, how
         well the readings of the driving a claim may rest on rule out the cells next door (None elsewhere,
         and when a claim fails anyway: weighing costs most of a millisecond). Weighed again on each new
