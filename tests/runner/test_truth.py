@@ -140,30 +140,27 @@ def test_a_cell_spans_half_a_cell_either_side_of_its_centre(rc: tuple[float, flo
 # --- the judge in the runner ------------------------------------------------------------------------
 
 
-def open_floor() -> Mission:
-    """A 20 x 20 open floor: home (10, 10), the key point a three cells to its right, walls out of sonar range."""
+def floor(rows: int, cols: int, home: tuple[int, int], a: tuple[int, int]) -> Mission:
+    """An empty ``rows`` x ``cols`` floor with home and the key point a, the robot facing right."""
     return Mission(
-        name="open",
-        grid=Grid.from_rows(["." * 20] * 20),
+        name=f"floor-{rows}x{cols}",
+        grid=Grid.from_rows(["." * cols] * rows),
         cell_size_cm=CELL,
-        keypoints={"home": (10, 10), "a": (10, 13)},
+        keypoints={"home": home, "a": a},
         start="home",
         start_facing="right",
         bearings=Bearings(forward=0, right=90, backward=180, left=270),
     )
+
+
+def open_floor() -> Mission:
+    """A 20 x 20 open floor: home (10, 10), the key point a three cells to its right, walls out of sonar range."""
+    return floor(20, 20, (10, 10), (10, 13))
 
 
 def room() -> Mission:
     """A 5 x 8 room: home (2, 1), the key point a four cells to its right, every wall within sonar range."""
-    return Mission(
-        name="room",
-        grid=Grid.from_rows(["." * 8] * 5),
-        cell_size_cm=CELL,
-        keypoints={"home": (2, 1), "a": (2, 5)},
-        start="home",
-        start_facing="right",
-        bearings=Bearings(forward=0, right=90, backward=180, left=270),
-    )
+    return floor(5, 8, (2, 1), (2, 5))
 
 
 def run_on(mission: Mission, robot: SimRobotConfig, trace: TraceWriter | None = None) -> RunResult:
