@@ -28,6 +28,7 @@ __all__ = [
     "ECHO_HOLD_S",
     "EXPLAINED_MIN",
     "FIX_CELLS",
+    "LEASH_SDS",
     "SURE_SDS",
     "TURN_READS",
     "TURN_WRITES",
@@ -73,6 +74,12 @@ SURE_SDS = 2.0
 CLAIM_FLOOR_CM = 5.0
 #: ... and a reading the map explained (a position fix) within this many cells of driving ...
 FIX_CELLS = 1.5
+#: ... or, on the way back from a trip to fetch one (``/robot/fix_leash``), this many spreads inside the
+#: cell along an axis whose fix is older than that: the wheels alone carried the belief there, and what the
+#: filter's spread leaves out of a slipping robot's wheels grows with the driving (three of five false
+#: successes of the budget robot's soak were trip returns claimed 2.1-3.3 spreads off the truth; 3 spreads
+#: cost the paper robot 12 of its 163 true successes on the soak's 200 cases, 2.5 with the carried leash none).
+LEASH_SDS = 2.5
 #: ... and the readings of that driving fitting the belief better by this many nats (20 : 1) on each axis
 #: than the same belief moved this share of a cell past the cell's nearer edge (``/robot/edge_nats``): a
 #: belief sure of itself, a third of a cell off, claimed key points from beside them (every false success
@@ -115,21 +122,30 @@ def claim_gaps(
     edge_nats: tuple[float, float] | None = None,
 ) -> tuple[bool, bool]:
     """Along which axes (rows, columns) the belief falls short of a claim (see :func:`surely_in_cell`): too
-    near the cell's edge for its spread, not confirmed by a fix within ``FIX_CELLS`` (+ ``leash_cm``) of
+    near the cell's edge for its spread (``LEASH_SDS`` of it along an axis whose fix is older than
+    ``FIX_CELLS``), not confirmed by a fix within ``FIX_CELLS`` (+ ``leash_cm``) of
     driving, or not ruling out the cell next door (``edge_nats`` under :data:`CLAIM_NATS`; None: not
     weighed)."""
     limit = fix_limit_cm(mission, leash_cm)
     nats = edge_nats if edge_nats is not None else (math.inf, math.inf)
-    gaps = spread_gaps(mission, offset_cm, sd_rc_cm)
+    fresh = fix_limit_cm(mission)
+    sds = tuple(LEASH_SDS if fix > fresh else SURE_SDS for fix in fix_cm)
+    gaps = spread_gaps(mission, offset_cm, sd_rc_cm, sds)
     row, col = (wide or fix > limit or n < CLAIM_NATS for wide, fix, n in zip(gaps, fix_cm, nats))
     return row, col
 
 
-def spread_gaps(mission: Mission, offset_cm: tuple[float, float], sd_rc_cm: tuple[float, float]) -> tuple[bool, bool]:
-    """Along which axes (rows, columns) the belief is too near the cell's edge for its spread to claim it
-    (the first half of :func:`claim_gaps`: what a sweep cannot mend where no wall is in reach)."""
+def spread_gaps(
+    mission: Mission,
+    offset_cm: tuple[float, float],
+    sd_rc_cm: tuple[float, float],
+    sds: tuple[float, ...] = (SURE_SDS, SURE_SDS),
+) -> tuple[bool, bool]:
+    """Along which axes (rows, columns) the belief is too near the cell's edge for its spread to claim it,
+    ``sds`` spreads inside the cell on each (the first half of :func:`claim_gaps`: what a sweep cannot mend
+    where no wall is in reach)."""
     half = 0.5 * mission.cell_size_cm
-    row, col = (abs(o) + SURE_SDS * math.hypot(sd, CLAIM_FLOOR_CM) >= half for o, sd in zip(offset_cm, sd_rc_cm))
+    row, col = (abs(o) + k * math.hypot(sd, CLAIM_FLOOR_CM) >= half for o, sd, k in zip(offset_cm, sd_rc_cm, sds))
     return row, col
 
 

@@ -241,8 +241,21 @@ class Localise(MissionBehaviour):
         key = (cell, f.readings, leash, round(est.row * size), round(est.col * size))
         if key != self.edge_for:
             self.edge_for = key
-            within = fix_limit_cm(self.mission, leash)
-            self.put(bb.EDGE_NATS, f.edge_nats(cell[0], cell[1], EDGE_MARGIN_CELLS, within))
+            self.put(bb.EDGE_NATS, self._edge_nats(f, cell, leash))
+
+    def _edge_nats(self, f: ParticleFilter, cell: Cell, leash_cm: float) -> tuple[float, float]:
+        """The edge check's nats per axis: the readings of all the driving a claim may rest on; on the way back
+        from a trip for a fix (``leash_cm``), no more than the readings of the last ``FIX_CELLS`` allow, plus
+        ``CLAIM_NATS``. The trip's fix, shifted with the whole way back, only tests where the way began: the
+        wheels may have slipped since, and readings near the key point that favour the cell next door by
+        20 : 1 say so (a budget robot's trip return, 44 cm off, outweighed them with its fix)."""
+        fresh = fix_limit_cm(self.mission)
+        if not leash_cm:
+            return f.edge_nats(cell[0], cell[1], EDGE_MARGIN_CELLS, fresh)
+        whole, recent = f.edge_nats_within(
+            cell[0], cell[1], EDGE_MARGIN_CELLS, (fix_limit_cm(self.mission, leash_cm), fresh)
+        )
+        return (min(whole[0], recent[0] + 2.0 * CLAIM_NATS), min(whole[1], recent[1] + 2.0 * CLAIM_NATS))
 
     def _people_near(self, now_s: float) -> bool:
         """Whether obstacles the robot waits for or goes round (``/mission/blocked``) stand in or next to its
@@ -368,6 +381,7 @@ class Relocalise(MissionBehaviour):
         self.trip: tuple[Cell, Cell] | None = None
         self.trips = 0
         self.trip_swept = False  # the trip's one sweep at its cell has begun
+        self.carried_cm = 0.0  # the leash of an earlier trip to the same key point, and this one's way out
         self.finding = False  # the belief was spread since the map stopped fitting, and has not narrowed yet
         self.unfit = False  # the last sweep for "lost" began with the map not fitting the readings
         self.last_lost_s: float | None = None  # when the belief was last spread for a misfit, and how far
@@ -435,6 +449,10 @@ class Relocalise(MissionBehaviour):
         self.trips += 1
         self.trip = (target, here)
         self.trip_swept = False
+        # Back from an earlier trip, the axis that one fixed is driven on the wheels alone out and back again:
+        # its leash goes on, or the second trip would throw away what the first one fetched.
+        earlier = leash_at(self.get(bb.FIX_LEASH), here)
+        self.carried_cm = earlier + (len(path) - 1) * self.mission.cell_size_cm if earlier else 0.0
         self.put(bb.LEG, path)
         self.note(f"unsure at {here}: fetching a fix at {target}, {len(path) - 1} cells away")
         return True
@@ -446,7 +464,7 @@ class Relocalise(MissionBehaviour):
         self.trip = None
         path = astar(self.mission.grid, here, goal) or [here]
         self.put(bb.LEG, path)
-        self.put(bb.FIX_LEASH, (goal, (len(path) - 1) * self.mission.cell_size_cm))
+        self.put(bb.FIX_LEASH, (goal, self.carried_cm + (len(path) - 1) * self.mission.cell_size_cm))
         self.note(f"back from {here} to {goal} with a fix")
 
     def follow_trip(self) -> None:

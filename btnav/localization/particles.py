@@ -532,11 +532,19 @@ class ParticleFilter:
         """How much better (nats) the readings of the last ``within_cm`` of driving fit the belief than the same
         belief moved just outside cell (``row``, ``col``), ``margin_cells`` past its edge, along rows and along
         columns (the worse of the two sides of each axis): whether they rule out the robot being next door."""
+        return self.edge_nats_within(row, col, margin_cells, (within_cm,))[0]
+
+    def edge_nats_within(
+        self, row: int, col: int, margin_cells: float, windows_cm: Sequence[float]
+    ) -> list[tuple[float, float]]:
+        """:meth:`edge_nats` over each of ``windows_cm`` of driving, the readings cast once for all."""
         size = self._recent.shape[1]
         newest = (self._recorded - 1 - np.arange(min(self._recorded, self.params.filter.edge_readings))) % size
-        newest = newest[self.travel_cm - self._recent[5, newest] <= within_cm]
+        back = self.travel_cm - self._recent[5, newest]  # how far the robot drove since each was read
+        kept = back <= max(windows_cm)
+        newest, back = newest[kept], back[kept]
         if newest.size == 0:
-            return 0.0, 0.0
+            return [(0.0, 0.0) for _ in windows_cm]
         est = self.estimate()
         edge = 0.5 + margin_cells
         shifts = np.array(
@@ -548,9 +556,13 @@ class ParticleFilter:
                 (0.0, col + edge - est.col),
             ]
         )
-        total = self._shifted_scores(self._recent[:, newest], shifts).sum(axis=1)
-        gain = total[0] - total[1:]
-        return float(min(gain[0], gain[1])), float(min(gain[2], gain[3]))
+        scores = self._shifted_scores(self._recent[:, newest], shifts)
+        out = []
+        for within in windows_cm:
+            total = scores[:, back <= within].sum(axis=1)
+            gain = total[0] - total[1:]
+            out.append((float(min(gain[0], gain[1])), float(min(gain[2], gain[3]))))
+        return out
 
     def _shifted_scores(self, rec: np.ndarray, shifts: np.ndarray) -> np.ndarray:
         """Log-likelihood of each recorded reading (columns of ``rec``) from its believed pose shifted by each

@@ -58,6 +58,24 @@ def test_at_key_point_needs_the_robot_surely_in_the_cell(mission):
     assert tick(at) == Status.FAILURE
 
 
+def test_a_claim_on_the_way_back_from_a_fix_keeps_more_spreads_inside_the_cell_along_the_old_fix(mission):
+    """On the leash of a trip for a fix, an axis whose fix is older than 1.5 cells of driving was carried by
+    the wheels alone: the belief must lie LEASH_SDS (2.5) spreads inside the cell along it, not 2. 12 cm off
+    the centre with 6 cm of spread (7.8 with the 5 cm floor) is 27.6 cm of the 30 by 2 spreads, 31.5 by 2.5."""
+    at = AtKeyPoint(mission, kp="far")
+    set_pose(0.0, 4.8, 90.0, sd_rc_cm=(2.0, 6.0))
+    bb.put(bb.FIX_LEASH, ((0, 5), 120.0))
+    bb.put(bb.FIX_CM, (0.0, 50.0))
+    assert tick(at) == Status.SUCCESS
+    bb.put(bb.FIX_CM, (0.0, 150.0))  # the columns' fix is the trip's, 150 cm back: within the leash
+    assert tick(at) == Status.FAILURE and "not surely at far" in at.feedback_message
+    set_pose(0.0, 4.95, 90.0, sd_rc_cm=(2.0, 6.0))  # 3 cm off: 2.5 spreads fit
+    assert tick(at) == Status.SUCCESS
+    set_pose(0.2, 5.0, 90.0, sd_rc_cm=(6.0, 2.0))
+    bb.put(bb.FIX_CM, (0.0, 150.0))  # the same spread along the rows, whose fix is fresh: 2 spreads do
+    assert tick(at) == Status.SUCCESS
+
+
 def test_at_key_point_needs_the_readings_to_rule_out_the_cell_next_door(mission):
     """Sure in the cell by its spread and fixes, but the readings fit the belief moved just past the cell's
     edge about as well (``/robot/edge_nats`` under 3 on an axis): FAILURE; with 3 nats or more on both

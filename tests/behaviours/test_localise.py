@@ -125,3 +125,36 @@ def test_lost_soon_after_a_spread_the_robot_stays_lost_until_the_next():
     for now_s, fit in ((later, 1e-6), (later + LOST_S, 1e-6), (later + 2.0, 1.0)):
         misfit(now_s, fit)
     assert bb.get(bb.LOST_S) == 0.0
+
+
+class FixedEdges:
+    """The edge check's nats as a filter gives them: the whole driving a claim rests on, and the last fix's."""
+
+    def __init__(self) -> None:
+        self.windows: tuple[float, ...] = ()
+
+    def edge_nats(self, row: int, col: int, margin: float, within_cm: float) -> tuple[float, float]:
+        self.windows = (within_cm,)
+        return (50.0, 50.0)
+
+    def edge_nats_within(self, row: int, col: int, margin: float, windows_cm: tuple[float, ...]) -> list:
+        self.windows = tuple(windows_cm)
+        return [(50.0, 60.0), (-10.0, 0.0)]
+
+
+def test_on_the_way_back_from_a_fix_the_last_readings_must_not_favour_the_cell_next_door():
+    """Without a leash the edge check weighs the last 1.5 cells of driving. On the way back from a trip for a
+    fix it weighs the whole way back, the trip's fix with it, but the readings of the last 1.5 cells may
+    favour the cell next door by no more than CLAIM_NATS: -10 nats along the rows (the wheels slipped since
+    the fix) sink the claim there; 0 (nothing seen along the columns) does not."""
+    from btnav.behaviours import Localise
+    from btnav.behaviours.base import CLAIM_NATS, fix_limit_cm
+    from btnav.testing import make_mission
+
+    mission = make_mission()
+    loc, edges = Localise(mission), FixedEdges()
+    assert loc._edge_nats(edges, (0, 5), 0.0) == (50.0, 50.0)  # type: ignore[arg-type]
+    assert edges.windows == (fix_limit_cm(mission),)
+    rows, cols = loc._edge_nats(edges, (0, 5), 120.0)  # type: ignore[arg-type]
+    assert edges.windows == (fix_limit_cm(mission, 120.0), fix_limit_cm(mission))
+    assert rows < CLAIM_NATS <= cols

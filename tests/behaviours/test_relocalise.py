@@ -77,6 +77,20 @@ def test_unsure_where_nothing_is_in_reach_fetches_a_fix_and_comes_back_on_a_leas
     assert tick(at) == Status.FAILURE
 
 
+def test_a_second_trip_keeps_the_leash_of_the_first(mission):
+    """Back at (3, 5) on the 180 cm leash of a first trip and still unsure, the robot fetches a fix again; the
+    axis the first trip fixed is driven on the wheels alone out to (3, 8) and back as well, so the leash it
+    comes back with is the first one plus both ways (180 + 180 + 180 cm), not the way back alone: else the
+    claim would lose what the first trip fetched."""
+    reloc = Relocalise(mission)
+    bb.put(bb.FIX_LEASH, ((3, 5), 180.0))
+    arrive((3, 5), (2.0, 16.0), (0.0, 0.0))
+    assert tick(reloc) == Status.SUCCESS and bb.get(bb.LEG)[-1] == (3, 8)
+    set_pose(3.0, 8.0, 90.0, sd_rc_cm=(2.0, 2.0))
+    assert tick(reloc) == Status.SUCCESS and bb.get(bb.LEG)[-1] == (3, 5)
+    assert bb.get(bb.FIX_LEASH) == ((3, 5), 180.0 + 6 * mission.cell_size_cm)
+
+
 def test_at_the_fixing_cell_without_a_fresh_fix_it_sweeps_once_then_goes_back(mission):
     """Arrived where the fix is to be had but not yet facing the wall: one sweep (the motors turn), then the
     way back whatever the sweep found."""

@@ -153,3 +153,21 @@ def test_readings_of_a_wall_ahead_rule_out_the_cells_next_door_along_that_axis_o
     per_cm = MISSION.ticks_per_cell / CELL
     f.update(7.0, (int(100 * per_cm), int(100 * per_cm)), 0.0, None)  # a metre up toward the wall, blind
     assert f.edge_nats(2, 7, 0.05, 91.0) == (0.0, 0.0)
+
+
+def test_the_edge_check_weighs_several_windows_of_driving_at_once() -> None:
+    """Each window's nats are what the check over that window alone gives; a window reaching back past a
+    metre of blind driving weighs the readings before it as well, which rule out the row next door more."""
+    f = open_floor_filter()
+    f.reset(3.0, 7.0, 0.0)
+    for t in range(6):
+        f.update(1.1 * t, (0, 0), 0.0, 2.5 * CELL + 0.3 * (t % 2))
+    per_cm = MISSION.ticks_per_cell / CELL
+    ticks = (int(100 * per_cm), int(100 * per_cm))
+    f.update(7.0, ticks, 0.0, None)  # a metre up toward the wall, blind
+    for t in range(3):
+        f.update(8.1 + 1.1 * t, ticks, 0.0, 2.5 * CELL - 100.0)
+    r, c = (int(round(v)) for v in (f.estimate().row, f.estimate().col))
+    whole, recent = f.edge_nats_within(r, c, 0.05, (200.0, 91.0))
+    assert whole == f.edge_nats(r, c, 0.05, 200.0) and recent == f.edge_nats(r, c, 0.05, 91.0)
+    assert whole[0] > recent[0] > 3.0 and abs(whole[1]) < 0.5
